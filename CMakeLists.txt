@@ -1,0 +1,63 @@
+cmake_minimum_required(VERSION 3.25)
+project(hemoloop VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(HEMOLOOP_BUILD_TESTS "Build the test suite" ON)
+option(HEMOLOOP_BUILD_BENCH "Build the benchmarks" OFF)
+
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(Threads REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+# One library holds every concern; each folder under src/ is one of them (see README).
+file(GLOB_RECURSE HEMOLOOP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
+list(FILTER HEMOLOOP_SOURCES EXCLUDE REGEX ".*/src/cli/main\\.cpp$")
+add_library(hemoloop_lib STATIC ${HEMOLOOP_SOURCES})
+set_target_properties(hemoloop_lib PROPERTIES OUTPUT_NAME hemoloop)
+target_include_directories(hemoloop_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_include_directories(hemoloop_lib SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
+target_link_libraries(hemoloop_lib PUBLIC nlohmann_json::nlohmann_json fmt::fmt Eigen3::Eigen
+  TBB::tbb yaml-cpp ${HDF5_C_LIBRARIES} Threads::Threads)
+target_compile_definitions(hemoloop_lib PUBLIC HEMOLOOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+add_executable(hemoloop ${CMAKE_SOURCE_DIR}/src/cli/main.cpp)
+target_link_libraries(hemoloop PRIVATE hemoloop_lib CLI11::CLI11)
+
+if(HEMOLOOP_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  file(GLOB_RECURSE HEMOLOOP_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
+  add_executable(hemoloop_tests ${HEMOLOOP_TEST_SOURCES})
+  target_link_libraries(hemoloop_tests PRIVATE hemoloop_lib GTest::gtest GTest::gtest_main)
+  target_include_directories(hemoloop_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+  target_compile_definitions(hemoloop_tests PRIVATE
+    HEMOLOOP_BINARY="$<TARGET_FILE:hemoloop>"
+    HEMOLOOP_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
+    HEMOLOOP_TEST_OUT="${CMAKE_BINARY_DIR}/test-output")
+  add_dependencies(hemoloop_tests hemoloop)
+  gtest_discover_tests(hemoloop_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endif()
+
+if(HEMOLOOP_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  file(GLOB HEMOLOOP_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
+  if(HEMOLOOP_BENCH_SOURCES)
+    add_executable(hemoloop_bench ${HEMOLOOP_BENCH_SOURCES})
+    target_link_libraries(hemoloop_bench PRIVATE hemoloop_lib benchmark::benchmark benchmark::benchmark_main)
+  endif()
+endif()

@@ -1,0 +1,143 @@
+#include "cli/RunCommand.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fmt/format.h>
+#include <iostream>
+#include <thread>
+
+#include <tbb/global_control.h>
+
+#include "coupling/Simulation.hpp"
+#include "io/JsonFile.hpp"
+#include "io/ProbeCsvWriter.hpp"
+#include "model/ModelLoader.hpp"
+
+namespace hemoloop::cli {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string defaultModelPath() {
+  const char* env = std::getenv("HEMOLOOP_MODELS");
+  const fs::path dir = env ? fs::path(env) : fs::path(HEMOLOOP_SOURCE_DIR) / "models";
+  for (const char* name : {"whole_body.json", "benchmarks/single_pulse.json"})
+    if (fs::exists(dir / name)) return (dir / name).string();
+  return (dir / "whole_body.json").string();
+}
+
+namespace {
+
+/// Running statistics of one probe's signals.
+struct Stats {
+  double minP = INFINITY, maxP = -INFINITY, sumP = 0, minQ = INFINITY, maxQ = -INFINITY, sumQ = 0;
+  long n = 0;
+  void add(const coupling::ProbeValue& v) {
+    minP = std::min(minP, v.P), maxP = std::max(maxP, v.P), sumP += v.P;
+    minQ = std::min(minQ, v.Q), maxQ = std::max(maxQ, v.Q), sumQ += v.Q;
+    ++n;
+  }
+};
+
+class StatsSink final : public coupling::ProbeSink {
+ public:
+  StatsSink(coupling::ProbeSink& next, std::size_t n) : next_(next), stats(n) {}
+  void sample(double t, const std::vector<coupling::ProbeValue>& v) override {
+    next_.sample(t, v);
+    for (std::size_t i = 0; i < v.size(); ++i) stats[i].add(v[i]);
+  }
+  coupling::ProbeSink& next_;
+  std::vector<Stats> stats;
+};
+
+}  // namespace
+
+int runCommand(const RunOptions& opt) {
+  const std::string file = opt.model.empty() ? defaultModelPath() : opt.model;
+  model::Model m;
+  try {
+    m = model::loadModelFile(file);
+    if (opt.dx) m.numerics.dx = *opt.dx;
+    if (opt.cfl) m.numerics.cfl = *opt.cfl;
+    if (opt.duration) m.run.duration = *opt.duration;
+    if (opt.tolerance) m.run.tolerance = *opt.tolerance;
+    if (opt.cycles) m.run.cycles = *opt.cycles;
+  } catch (const model::ModelError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  const int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+
+  try {
+    io::prepareOutputDirectory(opt.out);
+  } catch (const io::OutputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 4;
+  }
+
+  std::optional<coupling::Simulation> sim;
+  try {
+    sim.emplace(m);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+
+  std::vector<std::string> names;
+  for (const auto& p : m.probes) names.push_back(p.name);
+  json summary = {{"model", m.name}, {"model_file", fs::absolute(file).string()}, {"coupling", "monolithic"},
+                  {"threads", threads}};
+  int code = 0;
+  try {
+    io::ProbeCsvWriter csv((fs::path(opt.out) / "probes.csv").string(), names);
+    StatsSink stats(csv, names.size());
+    if (!opt.quiet)
+      std::cerr << fmt::format("hemoloop: {} ({} vessels), {:g} s simulated, output in {}/\n", m.name, m.vessels.size(),
+                               m.run.duration, opt.out);
+    coupling::RunReport rep;
+    std::string failure;
+    try {
+      rep = sim->run(m.run.duration, &stats, [&](double t, double T) {
+        if (!opt.quiet) std::cerr << fmt::format("\r  t = {:.4f} / {:.4f} s", t, T) << std::flush;
+      });
+      if (!opt.quiet) std::cerr << "\n";
+    } catch (const coupling::SimulationError& e) {
+      failure = e.what();
+      code = 3;
+    }
+    csv.close();
+    summary["status"] = code == 0 ? "completed" : "failed";
+    if (code != 0) summary["error"] = failure;
+    summary["simulated_seconds"] = sim->network().time();
+    summary["grid_nodes"] = sim->network().gridNodes();
+    summary["time_steps"] = rep.steps;
+    summary["time_step_s"] = {{"min", rep.minStep}, {"max", rep.maxStep}};
+    summary["coupling_dt_s"] = m.numerics.couplingDt;
+    summary["wall_seconds"] = rep.wallSeconds;
+    summary["blood_volume_ml"] = {{"start", rep.volumeStart * 1e6}, {"end", rep.volumeEnd * 1e6}};
+    json probes = json::object();
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      const auto& s = stats.stats[i];
+      if (s.n == 0) continue;
+      probes[names[i]] = {{"vessel", m.vessels[m.probes[i].vessel].id}, {"x_m", m.probes[i].x},
+                          {"P_min_Pa", s.minP}, {"P_max_Pa", s.maxP}, {"P_mean_Pa", s.sumP / s.n},
+                          {"Q_min_m3_s", s.minQ}, {"Q_max_m3_s", s.maxQ}, {"Q_mean_m3_s", s.sumQ / s.n}};
+    }
+    summary["probes"] = probes;
+    if (!m.metadata.is_null()) summary["metadata"] = m.metadata;
+    io::writeJsonAtomically((fs::path(opt.out) / "summary.json").string(), summary);
+    if (code != 0) {
+      std::cerr << "\nerror: " << failure << "\n(results up to the failure are in " << opt.out << "/)\n";
+      return code;
+    }
+  } catch (const io::OutputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 4;
+  }
+  if (!opt.quiet) std::cerr << fmt::format("done: {}/probes.csv, {}/summary.json\n", opt.out, opt.out);
+  return 0;
+}
+
+}  // namespace hemoloop::cli

@@ -1,0 +1,44 @@
+// hemoloop command line. Each subcommand's --help says what it does and what it writes.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "cli/RunCommand.hpp"
+
+int main(int argc, char** argv) {
+  using hemoloop::cli::RunOptions;
+  CLI::App app{
+      "hemoloop: a closed-loop 1D-0D simulator of the human blood circulation\n"
+      "(Liu & Suito's whole-body network: 1D vessels by two-step Lax-Wendroff, junctions by Riemann\n"
+      "invariants, 0D microvasculature and a four-chamber heart).\n\n"
+      "Model files are JSON (see README: 'Model files'); units are declared in the file.\n"
+      "Examples:\n"
+      "  hemoloop run                                   run the built-in model, results in out/\n"
+      "  hemoloop run models/benchmarks/single_pulse.json --out results/pulse\n",
+      "hemoloop"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "hemoloop 0.1.0");
+
+  RunOptions ro;
+  auto* run = app.add_subcommand("run", "Run a model and write DIR/probes.csv and DIR/summary.json.\n"
+                                        "probes.csv is long form: probe,t_s,P_Pa,Q_m3_s,A_m2 (SI units).");
+  run->add_option("model", ro.model, "Model file (.json). Default: the built-in whole-body model.")
+      ->check(CLI::ExistingFile);
+  run->add_option("-o,--out", ro.out, "Output directory, created if missing.")->capture_default_str();
+  run->add_option("-j,--threads", ro.threads, "Worker threads (0 = all cores). Results do not depend on it.")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  run->add_option("--dx", ro.dx, "Override the grid spacing [m] (actual spacing <= this, >= 10 cells per vessel).")
+      ->check(CLI::PositiveNumber);
+  run->add_option("--cfl", ro.cfl, "Override the Courant number of the automatic step (0 < cfl <= 1).")
+      ->check(CLI::Range(1e-6, 1.0));
+  run->add_option("--duration", ro.duration, "Override the simulated time [s] of a fixed-length run.")
+      ->check(CLI::PositiveNumber);
+  run->add_flag("-q,--quiet", ro.quiet, "No progress line on stderr.");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  if (run->parsed()) return hemoloop::cli::runCommand(ro);
+  return 0;
+}

@@ -1,0 +1,108 @@
+#pragma once
+// The model description: everything a run needs, in SI units, validated, and nothing about how
+// it is solved. Built by ModelLoader from a JSON file (units converted there, once).
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "model/Waveform.hpp"
+#include "physics/TubeLaw.hpp"
+
+namespace hemoloop::model {
+
+struct Blood {
+  double density = 1050.0;    ///< ρ [kg/m³]
+  double viscosity = 0.0045;  ///< μ [Pa·s]
+};
+
+enum class End { Inlet, Outlet };  ///< inlet is x = 0
+inline const char* endName(End e) { return e == End::Inlet ? "inlet" : "outlet"; }
+
+struct EndRef {
+  int vessel = -1;  ///< index into Model::vessels
+  End end = End::Inlet;
+  bool operator==(const EndRef&) const = default;
+};
+
+struct VesselSpec {
+  std::string id;
+  std::string name;
+  physics::TubeLaw law;
+  std::string lawName;  ///< as written: artery, vein or portal
+  double length = 0;    ///< [m]
+  double radiusIn = 0;  ///< reference radius at x = 0 [m]
+  double radiusOut = 0; ///< reference radius at x = L [m] (linear taper)
+  // Stiffness: exactly one of (waveSpeed) or (youngModulus, wallThickness).
+  std::optional<double> waveSpeed;      ///< c0 = c(A0) [m/s]; K = ρc0²/(α−β), uniform along x
+  std::optional<double> youngModulus;   ///< E [Pa]
+  std::optional<double> wallThickness;  ///< h [m]; K(x) from eq. 4 with A0(x)
+  double zeta = 2.0;                    ///< velocity profile order (friction 2(ζ+2)πμ)
+  bool frictionSqrtArea = false;        ///< paper's √(A/A0) factor (default on for veins)
+  double P0 = 0;                        ///< reference pressure at A0 [Pa]
+  double initialFlow = 0;               ///< Q at t = 0 [m³/s] (paper: 0)
+};
+
+/// A condition closing one vessel end on its own (no other vessel involved).
+struct BoundarySpec {
+  enum class Kind { Flow, Pressure, NonReflecting, Windkessel3 };
+  Kind kind = Kind::Flow;
+  EndRef at;
+  Waveform signal;              ///< Q(t) [m³/s] for Flow, P(t) [Pa] for Pressure
+  bool conservative = false;    ///< Flow only: end area from the half-cell mass balance
+  // Windkessel3: R1 in series with (R2 ∥ C), outflow pressure Pout.
+  double R1 = 0, R2 = 0, C = 0, Pout = 0, Pc0 = 0;  ///< [Pa·s/m³, Pa·s/m³, m³/Pa, Pa, Pa]
+  std::optional<double> initialCapacitorPressure;
+};
+
+struct JunctionSpec {
+  std::string id;
+  std::vector<EndRef> ends;  ///< 2 to 4 vessel ends meeting
+};
+
+struct ProbeSpec {
+  std::string name;
+  int vessel = -1;
+  double x = 0;  ///< [m] from the inlet
+};
+
+struct Numerics {
+  double dx = 1e-3;             ///< requested grid spacing [m] (actual ≤ requested, ≥ 10 cells)
+  int minCells = 10;
+  double cfl = 0.9;             ///< Courant number of the automatic step
+  double couplingDt = 5e-4;     ///< Δt_c: sampling / coupling step [s]
+  std::optional<double> timeStep;  ///< forced step [s]; refused if above the stable limit
+  physics::InvariantMode invariant = physics::InvariantMode::Exact;
+};
+
+struct RunSpec {
+  double duration = 1.0;        ///< [s] for a fixed-length run (when cycles is not given)
+  std::optional<double> period; ///< cardiac period τ [s], for periodic runs
+  std::optional<int> cycles;    ///< maximum number of cycles of a periodic run
+  double tolerance = 0.05;      ///< stop when J_k < tolerance (periodic runs)
+  double outputInterval = 5e-4; ///< probe sampling [s]
+};
+
+struct Model {
+  std::string name;
+  std::string file;  ///< where it was loaded from (for messages)
+  std::string description;
+  Blood blood;
+  Numerics numerics;
+  RunSpec run;
+  std::vector<VesselSpec> vessels;
+  std::vector<BoundarySpec> boundaries;
+  std::vector<JunctionSpec> junctions;
+  std::vector<ProbeSpec> probes;
+  nlohmann::json metadata;  ///< free-form (sources, notes), carried into the summary
+
+  int vesselIndex(const std::string& id) const {
+    for (std::size_t i = 0; i < vessels.size(); ++i)
+      if (vessels[i].id == id) return static_cast<int>(i);
+    return -1;
+  }
+};
+
+}  // namespace hemoloop::model

@@ -1,0 +1,611 @@
+#include "model/ModelLoader.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+
+
+namespace hemoloop::model {
+
+using nlohmann::json;
+
+namespace {
+
+std::string formatIssues(const std::string& file, const std::vector<ModelIssue>& issues) {
+  std::string s = fmt::format("{}: {} error{} in the model", file, issues.size(), issues.size() == 1 ? "" : "s");
+  for (const auto& i : issues) s += fmt::format("\n  {}: {}: {}", file, i.path.empty() ? "/" : i.path, i.message);
+  return s;
+}
+
+std::size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> d(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t prev = d[0];
+    d[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t cur = d[j];
+      d[j] = std::min({d[j] + 1, d[j - 1] + 1, prev + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      prev = cur;
+    }
+  }
+  return d[b.size()];
+}
+
+std::string valueText(const json& v) {
+  std::string s = v.dump();
+  if (s.size() > 60) s = s.substr(0, 57) + "...";
+  return s;
+}
+
+struct Range {
+  double lo = -INFINITY, hi = INFINITY;
+  bool loOpen = false, hiOpen = false;
+  static Range positive() { return {0.0, INFINITY, true, false}; }
+  static Range nonNegative() { return {0.0, INFINITY, false, false}; }
+  static Range any() { return {}; }
+  bool contains(double x) const {
+    if (loOpen ? !(x > lo) : !(x >= lo)) return false;
+    if (hiOpen ? !(x < hi) : !(x <= hi)) return false;
+    return true;
+  }
+  std::string text() const {
+    if (lo == 0.0 && loOpen && std::isinf(hi)) return "> 0";
+    if (lo == 0.0 && !loOpen && std::isinf(hi)) return ">= 0";
+    if (std::isinf(lo) && std::isinf(hi)) return "a finite number";
+    return fmt::format("in {}{:g}, {:g}{}", loOpen ? "(" : "[", lo, hi, hiOpen ? ")" : "]");
+  }
+};
+
+/// Issues collected over the whole file.
+struct Diagnostics {
+  std::vector<ModelIssue> issues;
+  void error(const std::string& path, std::string msg) { issues.push_back({path, std::move(msg)}); }
+};
+
+/// A JSON object being read: remembers which keys were used so unknown ones can be reported.
+class Obj {
+ public:
+  Obj(const json& j, std::string path, std::string what, Diagnostics& d)
+      : j_(j), path_(std::move(path)), what_(std::move(what)), d_(d) {
+    if (!j_.is_object()) {
+      d_.error(path_, fmt::format("{}must be a JSON object, got {}", prefix(), valueText(j_)));
+      ok_ = false;
+    }
+  }
+  bool ok() const { return ok_; }
+  const std::string& path() const { return path_; }
+  std::string prefix() const { return what_.empty() ? "" : what_ + ": "; }
+  std::string keyPath(const std::string& k) const { return path_ + "/" + k; }
+
+  bool has(const std::string& k) {
+    if (!ok_) return false;
+    known_.insert(k);
+    return j_.contains(k);
+  }
+  const json* get(const std::string& k, bool required, const char* expected) {
+    if (!ok_) return nullptr;
+    known_.insert(k);
+    auto it = j_.find(k);
+    if (it == j_.end()) {
+      if (required) d_.error(keyPath(k), fmt::format("{}missing required key '{}' ({})", prefix(), k, expected));
+      return nullptr;
+    }
+    return &*it;
+  }
+  std::optional<double> number(const std::string& k, bool required, Range r, double toSI = 1.0,
+                               const char* unit = "") {
+    const json* v = get(k, required, "a number");
+    if (!v) return std::nullopt;
+    if (!v->is_number()) {
+      // NaN and Inf are not JSON; strings such as "NaN" land here too.
+      d_.error(keyPath(k), fmt::format("{}'{}' must be a number{}, got {}", prefix(), k,
+                                       *unit ? fmt::format(" [{}]", unit) : "", valueText(*v)));
+      return std::nullopt;
+    }
+    const double x = v->get<double>();
+    if (!std::isfinite(x) || !r.contains(x)) {
+      d_.error(keyPath(k), fmt::format("{}'{}' = {} {}is out of range: must be {}", prefix(), k, valueText(*v),
+                                       *unit ? fmt::format("[{}] ", unit) : "", r.text()));
+      return std::nullopt;
+    }
+    return x * toSI;
+  }
+  std::optional<std::string> string(const std::string& k, bool required, const std::vector<std::string>& allowed = {}) {
+    const json* v = get(k, required, allowed.empty() ? "a string" : ("one of " + join(allowed)).c_str());
+    if (!v) return std::nullopt;
+    std::string s;
+    if (v->is_string()) s = v->get<std::string>();
+    else if (v->is_number_integer()) s = std::to_string(v->get<long long>());  // ids may be numbers
+    else {
+      d_.error(keyPath(k), fmt::format("{}'{}' must be a string, got {}", prefix(), k, valueText(*v)));
+      return std::nullopt;
+    }
+    if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), s) == allowed.end()) {
+      d_.error(keyPath(k), fmt::format("{}'{}' = \"{}\" is not one of {}{}", prefix(), k, s, join(allowed),
+                                       suggestion(s, allowed)));
+      return std::nullopt;
+    }
+    return s;
+  }
+  std::optional<bool> boolean(const std::string& k) {
+    const json* v = get(k, false, "true or false");
+    if (!v) return std::nullopt;
+    if (!v->is_boolean()) {
+      d_.error(keyPath(k), fmt::format("{}'{}' must be true or false, got {}", prefix(), k, valueText(*v)));
+      return std::nullopt;
+    }
+    return v->get<bool>();
+  }
+  std::optional<int> integer(const std::string& k, bool required, int lo, int hi) {
+    const json* v = get(k, required, "an integer");
+    if (!v) return std::nullopt;
+    if (!v->is_number_integer() || v->get<long long>() < lo || v->get<long long>() > hi) {
+      d_.error(keyPath(k), fmt::format("{}'{}' must be an integer in [{}, {}], got {}", prefix(), k, lo, hi, valueText(*v)));
+      return std::nullopt;
+    }
+    return static_cast<int>(v->get<long long>());
+  }
+  const json* array(const std::string& k, bool required) {
+    const json* v = get(k, required, "an array");
+    if (v && !v->is_array()) {
+      d_.error(keyPath(k), fmt::format("{}'{}' must be an array, got {}", prefix(), k, valueText(*v)));
+      return nullptr;
+    }
+    return v;
+  }
+  const json* object(const std::string& k, bool required) {
+    const json* v = get(k, required, "an object");
+    if (v && !v->is_object()) {
+      d_.error(keyPath(k), fmt::format("{}'{}' must be an object, got {}", prefix(), k, valueText(*v)));
+      return nullptr;
+    }
+    return v;
+  }
+
+  /// Reports keys that were never asked for. Keys starting with '_' are comments.
+  void finish() {
+    if (!ok_) return;
+    std::vector<std::string> known(known_.begin(), known_.end());
+    for (auto it = j_.begin(); it != j_.end(); ++it) {
+      const std::string& k = it.key();
+      if (k.empty() || k[0] == '_' || known_.count(k)) continue;
+      d_.error(keyPath(k), fmt::format("{}unknown key '{}'{} (keys starting with '_' are comments)", prefix(), k,
+                                       suggestion(k, known)));
+    }
+  }
+
+  static std::string join(const std::vector<std::string>& v) {
+    std::string s;
+    for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + v[i];
+    return s;
+  }
+  static std::string suggestion(const std::string& k, const std::vector<std::string>& options) {
+    std::string best;
+    std::size_t bd = 1000;
+    for (const auto& o : options) {
+      const std::size_t d = editDistance(k, o);
+      if (d < bd) bd = d, best = o;
+    }
+    if (!best.empty() && bd <= std::max<std::size_t>(2, k.size() / 3)) return fmt::format(" (did you mean '{}'?)", best);
+    return "";
+  }
+
+ private:
+  const json& j_;
+  std::string path_, what_;
+  Diagnostics& d_;
+  std::set<std::string> known_;
+  bool ok_ = true;
+};
+
+Units readUnits(Obj& root, Diagnostics& d) {
+  Units u;
+  const json* uj = root.object("units", false);
+  if (!uj) return u;
+  Obj o(*uj, "/units", "units", d);
+  static const std::map<std::string, double> lengths = {{"m", 1.0}, {"cm", 1e-2}, {"mm", 1e-3}};
+  static const std::map<std::string, double> pressures = {
+      {"Pa", 1.0}, {"kPa", 1e3}, {"mmHg", 133.322}, {"dyn/cm2", 0.1}};
+  if (auto s = o.string("length", false, {"m", "cm", "mm"})) u.length = lengths.at(*s), u.lengthName = *s;
+  if (auto s = o.string("pressure", false, {"Pa", "kPa", "mmHg", "dyn/cm2"})) u.pressure = pressures.at(*s), u.pressureName = *s;
+  o.finish();
+  return u;
+}
+
+std::optional<Waveform> readWaveform(const json& j, const std::string& path, const std::string& what, double toSI,
+                                     Diagnostics& d) {
+  Obj o(j, path, what, d);
+  if (!o.ok()) return std::nullopt;
+  std::optional<Waveform> w;
+  int kinds = 0;
+  if (o.has("constant")) {
+    ++kinds;
+    if (auto v = o.number("constant", true, Range::any())) w = Waveform::constant(*v);
+  }
+  if (const json* g = o.object("gaussian", false)) {
+    ++kinds;
+    Obj go(*g, path + "/gaussian", what, d);
+    auto peak = go.number("peak", true, Range::any());
+    auto t0 = go.number("t0_s", true, Range::any());
+    auto tau = go.number("tau_s", true, Range::positive());
+    go.finish();
+    if (peak && t0 && tau) w = Waveform::gaussian(*peak, *t0, *tau);
+  }
+  if (const json* f = o.object("fourier", false)) {
+    ++kinds;
+    Obj fo(*f, path + "/fourier", what, d);
+    auto T = fo.number("period_s", true, Range::positive());
+    auto a0 = fo.number("a0", true, Range::any());
+    auto scale = fo.number("scale", false, Range::any());
+    std::vector<std::pair<double, double>> h;
+    bool good = true;
+    if (const json* hs = fo.array("harmonics", true)) {
+      for (std::size_t n = 0; n < hs->size(); ++n) {
+        Obj ho((*hs)[n], fmt::format("{}/fourier/harmonics/{}", path, n), what, d);
+        auto a = ho.number("amplitude", true, Range::any());
+        auto p = ho.number("phase_rad", true, Range::any());
+        ho.finish();
+        if (a && p) h.emplace_back(*a, *p);
+        else good = false;
+      }
+    } else good = false;
+    fo.finish();
+    if (T && a0 && good) w = Waveform::fourier(*T, *a0, h, scale.value_or(1.0));
+  }
+  if (const json* t = o.object("table", false)) {
+    ++kinds;
+    Obj to(*t, path + "/table", what, d);
+    const json* ts = to.array("t_s", true);
+    const json* vs = to.array("values", true);
+    auto periodic = to.boolean("periodic");
+    to.finish();
+    if (ts && vs) {
+      std::vector<double> tv, vv;
+      bool good = true;
+      for (const auto& x : *ts) good = good && x.is_number() && (tv.push_back(x.get<double>()), true);
+      for (const auto& x : *vs) good = good && x.is_number() && (vv.push_back(x.get<double>()), true);
+      if (!good) d.error(path + "/table", fmt::format("{}: table entries must be numbers", what));
+      else if (tv.size() != vv.size() || tv.size() < 2)
+        d.error(path + "/table", fmt::format("{}: 't_s' and 'values' must have the same length >= 2 (got {} and {})",
+                                             what, tv.size(), vv.size()));
+      else if (!std::is_sorted(tv.begin(), tv.end()) || std::adjacent_find(tv.begin(), tv.end()) != tv.end())
+        d.error(path + "/table/t_s", fmt::format("{}: times must increase strictly", what));
+      else w = Waveform::table(tv, vv, periodic.value_or(false));
+    }
+  }
+  o.finish();
+  if (kinds != 1) {
+    d.error(path, fmt::format("{}: give exactly one of constant, table, fourier, gaussian (got {})", what, kinds));
+    return std::nullopt;
+  }
+  if (w) w->scale(toSI);
+  return w;
+}
+
+void readVessel(const json& j, std::size_t idx, const Units& u, Model& m, Diagnostics& d) {
+  const std::string path = fmt::format("/vessels/{}", idx);
+  std::string what = fmt::format("vessel #{}", idx);
+  if (j.is_object() && j.contains("id") && (j["id"].is_string() || j["id"].is_number_integer()))
+    what = fmt::format("vessel '{}'", j["id"].is_string() ? j["id"].get<std::string>() : std::to_string(j["id"].get<long long>()));
+  if (j.is_object() && j.contains("name") && j["name"].is_string()) what += " (" + j["name"].get<std::string>() + ")";
+  Obj o(j, path, what, d);
+  if (!o.ok()) return;
+  VesselSpec v;
+  const std::string L = u.lengthName, P = u.pressureName;
+  auto id = o.string("id", true);
+  auto name = o.string("name", false);
+  auto law = o.string("law", true, {"artery", "vein", "portal"});
+  auto length = o.number("length", true, Range::positive(), u.length, L.c_str());
+  std::optional<double> rin, rout;
+  if (o.has("radius")) {
+    rin = rout = o.number("radius", true, Range::positive(), u.length, L.c_str());
+    if (o.has("radius_in") || o.has("radius_out"))
+      d.error(path, fmt::format("{}: give either 'radius' or 'radius_in' and 'radius_out', not both", what));
+  } else {
+    rin = o.number("radius_in", true, Range::positive(), u.length, L.c_str());
+    rout = o.number("radius_out", true, Range::positive(), u.length, L.c_str());
+  }
+  const bool hasC = o.has("wave_speed");
+  const bool hasE = o.has("young_modulus") || o.has("wall_thickness");
+  if (hasC && hasE)
+    d.error(path, fmt::format("{}: give either 'wave_speed' or 'young_modulus' and 'wall_thickness', not both", what));
+  else if (!hasC && !hasE)
+    d.error(path, fmt::format("{}: missing stiffness: give 'wave_speed' [{}/s] or 'young_modulus' [{}] and "
+                              "'wall_thickness' [{}]", what, L, P, L));
+  if (hasC) v.waveSpeed = o.number("wave_speed", true, Range::positive(), u.length, (L + "/s").c_str());
+  if (hasE) {
+    v.youngModulus = o.number("young_modulus", true, Range::positive(), u.pressure, P.c_str());
+    v.wallThickness = o.number("wall_thickness", true, Range::positive(), u.length, L.c_str());
+  }
+  auto zeta = o.number("zeta", false, Range::nonNegative());
+  auto P0 = o.number("P0", false, Range::any(), u.pressure, P.c_str());
+  auto q0 = o.number("initial_flow", false, Range::any(), u.flow(), (L + "^3/s").c_str());
+  auto sqrtA = o.boolean("friction_sqrt_area");
+  o.finish();
+  if (!id || !law || !length || !rin || !rout) return;
+  if ((hasC && !v.waveSpeed) || (hasE && (!v.youngModulus || !v.wallThickness))) return;
+  if (!hasC && !hasE) return;
+  v.id = *id;
+  v.name = name.value_or(*id);
+  v.lawName = *law;
+  v.law = physics::TubeLaw::fromName(*law);
+  v.length = *length;
+  v.radiusIn = *rin;
+  v.radiusOut = *rout;
+  v.zeta = zeta.value_or(2.0);
+  v.P0 = P0.value_or(0.0);
+  v.initialFlow = q0.value_or(0.0);
+  v.frictionSqrtArea = sqrtA.value_or(v.law.kind() == physics::LawKind::Vein);
+  if (m.vesselIndex(v.id) >= 0) {
+    d.error(path + "/id", fmt::format("{}: duplicate vessel id '{}'", what, v.id));
+    return;
+  }
+  m.vessels.push_back(std::move(v));
+}
+
+std::optional<EndRef> readEndRef(Obj& o, const Model& m, Diagnostics& d) {
+  auto vid = o.string("vessel", true);
+  auto end = o.string("end", true, {"inlet", "outlet"});
+  if (!vid || !end) return std::nullopt;
+  const int vi = m.vesselIndex(*vid);
+  if (vi < 0) {
+    std::vector<std::string> ids;
+    for (const auto& v : m.vessels) ids.push_back(v.id);
+    d.error(o.keyPath("vessel"), fmt::format("{}unknown vessel id '{}'{}", o.prefix(), *vid, Obj::suggestion(*vid, ids)));
+    return std::nullopt;
+  }
+  return EndRef{vi, *end == "inlet" ? End::Inlet : End::Outlet};
+}
+
+void readBoundary(const json& j, std::size_t idx, const Units& u, Model& m, Diagnostics& d) {
+  const std::string path = fmt::format("/boundaries/{}", idx);
+  Obj o(j, path, fmt::format("boundary #{}", idx), d);
+  if (!o.ok()) return;
+  auto at = readEndRef(o, m, d);
+  auto type = o.string("type", true, {"flow", "pressure", "non_reflecting", "windkessel3", "closed"});
+  BoundarySpec b;
+  bool good = at && type;
+  const std::string what = at ? fmt::format("boundary at vessel '{}' {}", m.vessels[at->vessel].id, endName(at->end))
+                              : fmt::format("boundary #{}", idx);
+  if (type && *type == "flow") {
+    b.kind = BoundarySpec::Kind::Flow;
+    const json* w = o.get("flow", true, "a waveform object");
+    auto wf = w ? readWaveform(*w, path + "/flow", what, u.flow(), d) : std::nullopt;
+    b.conservative = o.boolean("conservative").value_or(false);
+    good = good && wf.has_value();
+    if (wf) b.signal = *wf;
+  } else if (type && *type == "closed") {
+    b.kind = BoundarySpec::Kind::Flow;
+    b.signal = Waveform::constant(0.0);
+    b.conservative = true;
+  } else if (type && *type == "pressure") {
+    b.kind = BoundarySpec::Kind::Pressure;
+    const json* w = o.get("pressure", true, "a waveform object");
+    auto wf = w ? readWaveform(*w, path + "/pressure", what, u.pressure, d) : std::nullopt;
+    good = good && wf.has_value();
+    if (wf) b.signal = *wf;
+  } else if (type && *type == "non_reflecting") {
+    b.kind = BoundarySpec::Kind::NonReflecting;
+  } else if (type && *type == "windkessel3") {
+    b.kind = BoundarySpec::Kind::Windkessel3;
+    const std::string R = u.pressureName + "*s/" + u.lengthName + "^3", C = u.lengthName + "^3/" + u.pressureName;
+    auto R1 = o.number("R1", true, Range::nonNegative(), u.resistance(), R.c_str());
+    auto R2 = o.number("R2", true, Range::positive(), u.resistance(), R.c_str());
+    auto Cc = o.number("C", true, Range::positive(), u.compliance(), C.c_str());
+    auto Pout = o.number("P_out", false, Range::any(), u.pressure, u.pressureName.c_str());
+    auto Pc = o.number("P_c_init", false, Range::any(), u.pressure, u.pressureName.c_str());
+    good = good && R1 && R2 && Cc;
+    if (good) {
+      b.R1 = *R1, b.R2 = *R2, b.C = *Cc, b.Pout = Pout.value_or(0.0);
+      b.initialCapacitorPressure = Pc;
+    }
+  }
+  o.finish();
+  if (!good) return;
+  b.at = *at;
+  if (b.kind == BoundarySpec::Kind::Windkessel3)
+    b.Pc0 = b.initialCapacitorPressure.value_or(m.vessels[b.at.vessel].P0);  // start near the vessel's rest state
+  m.boundaries.push_back(std::move(b));
+}
+
+void readJunction(const json& j, std::size_t idx, Model& m, Diagnostics& d) {
+  const std::string path = fmt::format("/junctions/{}", idx);
+  std::string what = fmt::format("junction #{}", idx);
+  if (j.is_object() && j.contains("id") && j["id"].is_string()) what = fmt::format("junction '{}'", j["id"].get<std::string>());
+  Obj o(j, path, what, d);
+  if (!o.ok()) return;
+  JunctionSpec js;
+  js.id = o.string("id", true).value_or(fmt::format("#{}", idx));
+  bool good = true;
+  for (const char* key : {"outlets", "inlets"}) {
+    const json* arr = o.array(key, false);
+    if (!arr) continue;
+    for (std::size_t k = 0; k < arr->size(); ++k) {
+      const json& e = (*arr)[k];
+      std::string vid;
+      if (e.is_string()) vid = e.get<std::string>();
+      else if (e.is_number_integer()) vid = std::to_string(e.get<long long>());
+      else {
+        d.error(fmt::format("{}/{}/{}", path, key, k), fmt::format("{}: vessel ids must be strings, got {}", what, valueText(e)));
+        good = false;
+        continue;
+      }
+      const int vi = m.vesselIndex(vid);
+      if (vi < 0) {
+        d.error(fmt::format("{}/{}/{}", path, key, k), fmt::format("{}: unknown vessel id '{}'", what, vid));
+        good = false;
+        continue;
+      }
+      js.ends.push_back({vi, std::string(key) == "outlets" ? End::Outlet : End::Inlet});
+    }
+  }
+  o.finish();
+  if (!good) return;
+  if (js.ends.size() < 2 || js.ends.size() > 4) {
+    d.error(path, fmt::format("{}: a junction joins 2 to 4 vessel ends, got {}", what, js.ends.size()));
+    return;
+  }
+  m.junctions.push_back(std::move(js));
+}
+
+void readProbe(const json& j, std::size_t idx, const Units& u, Model& m, Diagnostics& d) {
+  const std::string path = fmt::format("/probes/{}", idx);
+  Obj o(j, path, fmt::format("probe #{}", idx), d);
+  if (!o.ok()) return;
+  auto name = o.string("name", true);
+  auto vid = o.string("vessel", true);
+  std::optional<double> x;
+  std::optional<double> rel;
+  if (o.has("x")) x = o.number("x", true, Range::nonNegative(), u.length, u.lengthName.c_str());
+  if (o.has("x_rel")) rel = o.number("x_rel", true, Range{0.0, 1.0, false, false});
+  o.finish();
+  if (!name || !vid) return;
+  const int vi = m.vesselIndex(*vid);
+  if (vi < 0) {
+    d.error(path + "/vessel", fmt::format("probe '{}': unknown vessel id '{}'", *name, *vid));
+    return;
+  }
+  if (x.has_value() == rel.has_value()) {
+    d.error(path, fmt::format("probe '{}': give exactly one of 'x' [{}] or 'x_rel' (fraction of the length)", *name, u.lengthName));
+    return;
+  }
+  const double L = m.vessels[vi].length;
+  const double xx = x ? *x : *rel * L;
+  if (xx > L * (1 + 1e-12)) {
+    d.error(path + "/x", fmt::format("probe '{}': x = {:g} {} is beyond the end of vessel '{}' (length {:g} {})", *name,
+                                     xx / u.length, u.lengthName, m.vessels[vi].id, L / u.length, u.lengthName));
+    return;
+  }
+  m.probes.push_back({*name, vi, std::min(xx, L)});
+}
+
+/// Topology: every vessel end attached exactly once.
+void checkAttachments(const Model& m, Diagnostics& d) {
+  std::map<std::pair<int, int>, std::vector<std::string>> users;
+  for (std::size_t i = 0; i < m.boundaries.size(); ++i)
+    users[{m.boundaries[i].at.vessel, int(m.boundaries[i].at.end)}].push_back(fmt::format("boundary #{}", i));
+  for (const auto& j : m.junctions)
+    for (const auto& e : j.ends) users[{e.vessel, int(e.end)}].push_back(fmt::format("junction '{}'", j.id));
+  for (std::size_t v = 0; v < m.vessels.size(); ++v) {
+    for (End e : {End::Inlet, End::Outlet}) {
+      const auto it = users.find({int(v), int(e)});
+      const std::string who = fmt::format("vessel '{}' ({})", m.vessels[v].id, m.vessels[v].name);
+      if (it == users.end())
+        d.error(fmt::format("/vessels/{}", v), fmt::format("{}: its {} is not attached to anything (dangling end); "
+                                                           "attach it to a junction or a boundary", who, endName(e)));
+      else if (it->second.size() > 1)
+        d.error(fmt::format("/vessels/{}", v), fmt::format("{}: its {} is attached {} times ({})", who, endName(e),
+                                                           it->second.size(), Obj::join(it->second)));
+    }
+  }
+}
+
+}  // namespace
+
+ModelError::ModelError(std::string file, std::vector<ModelIssue> issues)
+    : std::runtime_error(formatIssues(file, issues)), file_(std::move(file)), issues_(std::move(issues)) {}
+
+json parseJsonFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ModelError(path, {{"", "cannot open the model file (does it exist and is it readable?)"}});
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    // Translate the byte offset into line:column for the user.
+    std::size_t line = 1, col = 1;
+    for (std::size_t i = 0; i < e.byte && i < text.size(); ++i) {
+      if (text[i] == '\n') ++line, col = 1;
+      else ++col;
+    }
+    throw ModelError(path, {{"", fmt::format("malformed JSON at line {}, column {}: {}", line, col, e.what())}});
+  }
+}
+
+Model loadModel(const json& doc, const std::string& file) {
+  Diagnostics d;
+  Model m;
+  m.file = file;
+  Obj root(doc, "", "", d);
+  if (!root.ok()) throw ModelError(file, d.issues);
+  root.integer("hemoloop_model", false, 1, 1);
+  m.name = root.string("name", false).value_or(std::filesystem::path(file).stem().string());
+  m.description = root.string("description", false).value_or("");
+  if (const json* md = root.get("metadata", false, "an object")) m.metadata = *md;
+  const Units u = readUnits(root, d);
+
+  if (const json* b = root.object("blood", false)) {
+    Obj o(*b, "/blood", "blood", d);
+    if (auto x = o.number("density_kg_m3", false, Range::positive())) m.blood.density = *x;
+    if (auto x = o.number("viscosity_Pa_s", false, Range::nonNegative())) m.blood.viscosity = *x;
+    o.finish();
+  }
+  if (const json* n = root.object("numerics", false)) {
+    Obj o(*n, "/numerics", "numerics", d);
+    if (auto x = o.number("dx", false, Range::positive(), u.length, u.lengthName.c_str())) m.numerics.dx = *x;
+    if (auto x = o.integer("min_cells", false, 2, 1000000)) m.numerics.minCells = *x;
+    if (auto x = o.number("cfl", false, Range{0.0, 1.0, true, false})) m.numerics.cfl = *x;
+    if (auto x = o.number("coupling_dt_s", false, Range::positive())) m.numerics.couplingDt = *x;
+    if (o.has("time_step_s")) m.numerics.timeStep = o.number("time_step_s", true, Range::positive());
+    if (auto s = o.string("riemann_invariant", false, {"exact", "paper"}))
+      m.numerics.invariant = *s == "paper" ? physics::InvariantMode::Paper : physics::InvariantMode::Exact;
+    o.finish();
+  }
+  if (const json* r = root.object("run", false)) {
+    Obj o(*r, "/run", "run", d);
+    if (auto x = o.number("duration_s", false, Range::positive())) m.run.duration = *x;
+    if (o.has("period_s")) m.run.period = o.number("period_s", true, Range::positive());
+    if (o.has("cycles")) m.run.cycles = o.integer("cycles", true, 1, 100000);
+    if (auto x = o.number("tolerance", false, Range::positive())) m.run.tolerance = *x;
+    if (auto x = o.number("output_interval_s", false, Range::positive())) m.run.outputInterval = *x;
+    o.finish();
+  }
+  if (const json* vs = root.array("vessels", true)) {
+    if (vs->empty()) d.error("/vessels", "the model has no vessels");
+    for (std::size_t i = 0; i < vs->size(); ++i) readVessel((*vs)[i], i, u, m, d);
+  }
+  if (const json* bs = root.array("boundaries", false))
+    for (std::size_t i = 0; i < bs->size(); ++i) readBoundary((*bs)[i], i, u, m, d);
+  if (const json* js = root.array("junctions", false))
+    for (std::size_t i = 0; i < js->size(); ++i) readJunction((*js)[i], i, m, d);
+  if (const json* ps = root.array("probes", false))
+    for (std::size_t i = 0; i < ps->size(); ++i) readProbe((*ps)[i], i, u, m, d);
+  root.finish();
+
+  // Cross-checks, once every part has been read.
+  if (d.issues.empty()) checkAttachments(m, d);
+  const double dtc = m.numerics.couplingDt;
+  const double k = m.run.outputInterval / dtc;
+  if (std::abs(k - std::round(k)) > 1e-9 * k || std::round(k) < 1)
+    d.error("/run/output_interval_s", fmt::format("output_interval_s = {:g} s must be a whole multiple of "
+                                                  "numerics.coupling_dt_s = {:g} s", m.run.outputInterval, dtc));
+  if (m.numerics.timeStep) {
+    const double n = dtc / *m.numerics.timeStep;
+    if (std::abs(n - std::round(n)) > 1e-9 * n || std::round(n) < 1)
+      d.error("/numerics/time_step_s", fmt::format("time_step_s = {:g} s must divide coupling_dt_s = {:g} s into a "
+                                                   "whole number of steps", *m.numerics.timeStep, dtc));
+  }
+  for (std::size_t i = 0; i < m.vessels.size(); ++i) {
+    const auto& v = m.vessels[i];
+    if (v.length < m.numerics.minCells * 1e-6)
+      d.error(fmt::format("/vessels/{}/length", i), fmt::format("vessel '{}': length {:g} m is too short to hold {} cells",
+                                                               v.id, v.length, m.numerics.minCells));
+  }
+  if (!d.issues.empty()) throw ModelError(file, d.issues);
+  return m;
+}
+
+Model loadModelFile(const std::string& path) {
+  return loadModel(parseJsonFile(path), path);
+}
+
+}  // namespace hemoloop::model

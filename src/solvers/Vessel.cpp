@@ -1,0 +1,148 @@
+#include "solvers/Vessel.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace hemoloop::solvers {
+
+Vessel::Vessel(const model::VesselSpec& spec, const model::Blood& blood, const model::Numerics& num)
+    : id_(spec.id),
+      name_(spec.name),
+      law_(spec.law),
+      mode_(num.invariant),
+      friction_(physics::Friction::poiseuilleLike(spec.zeta, blood.viscosity, blood.density,
+                                                  spec.frictionSqrtArea)),
+      rho_(blood.density),
+      length_(spec.length) {
+  // Uniform grid with Δx ≤ requested and at least minCells cells.
+  n_ = std::max(num.minCells, static_cast<int>(std::ceil(spec.length / num.dx - 1e-9)));
+  dx_ = spec.length / n_;
+  tapered_ = spec.radiusIn != spec.radiusOut;
+
+  const double drdx = (spec.radiusOut - spec.radiusIn) / spec.length;
+  auto fill = [&](double x, Wall& w, double& dA0, double& dK) {
+    const double r = spec.radiusIn + drdx * x;
+    w.A0 = M_PI * r * r;
+    w.P0 = spec.P0;
+    dA0 = 2.0 * M_PI * r * drdx;
+    if (spec.waveSpeed) {
+      w.K = law_.stiffnessFromWaveSpeed(*spec.waveSpeed, rho_);
+      dK = 0.0;
+    } else {
+      w.K = law_.stiffnessFromWall(*spec.youngModulus, *spec.wallThickness, w.A0);
+      dK = law_.stiffnessAreaExponent() * w.K * dA0 / w.A0;  // K ∝ A0^m
+    }
+  };
+  const auto nn = static_cast<std::size_t>(n_ + 1);
+  wall_.resize(nn);
+  dA0_.resize(nn);
+  dK_.resize(nn);
+  wallH_.resize(nn - 1);
+  dA0H_.resize(nn - 1);
+  dKH_.resize(nn - 1);
+  for (std::size_t i = 0; i < nn; ++i) fill(double(i) * dx_, wall_[i], dA0_[i], dK_[i]);
+  for (std::size_t i = 0; i + 1 < nn; ++i) fill((double(i) + 0.5) * dx_, wallH_[i], dA0H_[i], dKH_[i]);
+
+  A.resize(nn);
+  Q.assign(nn, spec.initialFlow);
+  for (std::size_t i = 0; i < nn; ++i) A[i] = wall_[i].A0;
+  G_.resize(nn);
+  S_.resize(nn);
+  Ah_.resize(nn - 1);
+  Qh_.resize(nn - 1);
+  Gh_.resize(nn - 1);
+  Sh_.resize(nn - 1);
+}
+
+Vessel::Sample Vessel::sampleAt(double x) const {
+  const double s = std::clamp(x / dx_, 0.0, double(n_));
+  int i = std::min(static_cast<int>(s), n_ - 1);
+  const double th = s - i;
+  const double Ai = (1 - th) * A[i] + th * A[i + 1];
+  const double Qi = (1 - th) * Q[i] + th * Q[i + 1];
+  const double Pi = (1 - th) * pressure(i) + th * pressure(i + 1);
+  return {Ai, Qi, Pi};
+}
+
+double Vessel::maxCharacteristicRate() const {
+  double m = 0.0;
+  for (int i = 0; i <= n_; ++i) m = std::max(m, std::abs(Q[i] / A[i]) + waveSpeed(i));
+  return m / dx_;
+}
+
+int Vessel::fastestNode() const {
+  int best = 0;
+  double m = -1.0;
+  for (int i = 0; i <= n_; ++i) {
+    const double r = std::abs(Q[i] / A[i]) + waveSpeed(i);
+    if (r > m) m = r, best = i;
+  }
+  return best;
+}
+
+void Vessel::computeOutgoingInvariants(double dt) {
+  // Inlet: backward characteristic λ_b = u − c < 0 reaches x = 0 from x = −λ_b Δt.
+  {
+    const double u0 = Q[0] / A[0];
+    const double th = std::clamp(-(u0 - waveSpeed(0)) * dt / dx_, 0.0, 1.0);
+    const double w0 = u0 - gamma(0, A[0]);
+    const double w1 = Q[1] / A[1] - gamma(1, A[1]);
+    wIn_ = (1 - th) * w0 + th * w1;
+  }
+  // Outlet: forward characteristic λ_f = u + c > 0 reaches x = L from x = L − λ_f Δt.
+  {
+    const int N = n_;
+    const double uN = Q[N] / A[N];
+    const double th = std::clamp((uN + waveSpeed(N)) * dt / dx_, 0.0, 1.0);
+    const double wN = uN + gamma(N, A[N]);
+    const double wM = Q[N - 1] / A[N - 1] + gamma(N - 1, A[N - 1]);
+    wOut_ = (1 - th) * wN + th * wM;
+  }
+}
+
+void Vessel::stepInterior(double dt) {
+  const int N = n_;
+  const double r = dt / dx_;
+  for (int i = 0; i <= N; ++i) {
+    G_[i] = flux(A[i], Q[i], wall_[i]);
+    S_[i] = tapered_ ? source(A[i], Q[i], wall_[i], dA0_[i], dK_[i]) : -friction_(A[i], Q[i], wall_[i].A0);
+  }
+  // Half step at i + 1/2 (eq. 18).
+  for (int i = 0; i < N; ++i) {
+    // A averaged as a deviation from rest, so that A = A0(x) gives A0 at the half node exactly
+    // (A0 is quadratic in x for a linear radius taper); a second-order-small change to eq. 18.
+    const double ah = wallH_[i].A0 + 0.5 * ((A[i] - wall_[i].A0) + (A[i + 1] - wall_[i + 1].A0)) -
+                      0.5 * r * (Q[i + 1] - Q[i]);
+    const double qh = 0.5 * (Q[i] + Q[i + 1]) - 0.5 * r * (G_[i + 1] - G_[i]) + 0.25 * dt * (S_[i] + S_[i + 1]);
+    Ah_[i] = ah;
+    Qh_[i] = qh;
+    Gh_[i] = flux(ah, qh, wallH_[i]);
+    Sh_[i] = tapered_ ? source(ah, qh, wallH_[i], dA0H_[i], dKH_[i]) : -friction_(ah, qh, wallH_[i].A0);
+  }
+  // Full step at nodes 1 … N−1 (eq. 20).
+  for (int i = 1; i < N; ++i) {
+    A[i] -= r * (Qh_[i] - Qh_[i - 1]);
+    Q[i] += -r * (Gh_[i] - Gh_[i - 1]) + 0.5 * dt * (Sh_[i] + Sh_[i - 1]);
+  }
+}
+
+double Vessel::volume() const {
+  double s = 0.5 * (A.front() + A.back());
+  for (int i = 1; i < n_; ++i) s += A[i];
+  return s * dx_;
+}
+
+double Vessel::referenceVolume() const {
+  double s = 0.5 * (wall_.front().A0 + wall_.back().A0);
+  for (int i = 1; i < n_; ++i) s += wall_[i].A0;
+  return s * dx_;
+}
+
+int Vessel::firstBadNode() const {
+  for (int i = 0; i <= n_; ++i)
+    if (!(A[i] > 0.0) || !std::isfinite(A[i]) || !std::isfinite(Q[i])) return i;
+  return -1;
+}
+
+}  // namespace hemoloop::solvers

@@ -1,0 +1,107 @@
+#pragma once
+// One 1D vessel: conservation form ∂U/∂t + ∂F/∂x = S on a uniform grid, two-step Lax–Wendroff
+// (paper eq. 18–20), DESIGN.md §3.
+//
+//   U = (A, Q),  F = (Q, Q²/A + B̃(A)),  S = (0, −f + s_taper)
+//
+// B̃ is the tube law's flux term measured from rest and s_taper the matching source, so that a
+// tapered vessel at rest (A = A0(x), Q = 0) stays at rest exactly (TubeLaw::taperSource).
+// The scheme updates nodes 1 … N−1; the two end nodes are set by whatever closes each end, from
+// the outgoing Riemann invariant at the foot of its characteristic (eq. 24), which
+// `computeOutgoingInvariants` takes from the state at tⁿ before the interior is advanced.
+
+#include <string>
+#include <vector>
+
+#include "model/Model.hpp"
+#include "physics/TubeLaw.hpp"
+
+namespace hemoloop::solvers {
+
+using model::End;
+using physics::Wall;
+
+class Vessel {
+ public:
+  Vessel(const model::VesselSpec& spec, const model::Blood& blood, const model::Numerics& num);
+
+  const std::string& id() const { return id_; }
+  const std::string& name() const { return name_; }
+  const physics::TubeLaw& law() const { return law_; }
+  physics::InvariantMode invariantMode() const { return mode_; }
+  double rho() const { return rho_; }
+  int cells() const { return n_; }
+  int nodes() const { return n_ + 1; }
+  double dx() const { return dx_; }
+  double length() const { return length_; }
+
+  // State (structure of arrays), node i at x = i·dx.
+  std::vector<double> A, Q;
+
+  const Wall& wall(int i) const { return wall_[static_cast<std::size_t>(i)]; }
+  int endNode(End e) const { return e == End::Inlet ? 0 : n_; }
+  const Wall& endWall(End e) const { return wall(endNode(e)); }
+  double pressure(int i) const { return law_.pressure(A[i], wall(i)); }
+  double waveSpeed(int i) const { return law_.waveSpeed(A[i], wall(i), rho_); }
+  /// Γ(A) at node i with this vessel's invariant mode.
+  double gamma(int i, double Ai) const { return law_.gamma(Ai, wall(i), rho_, mode_); }
+
+  /// Linear interpolation of (A, Q, P) at position x ∈ [0, L].
+  struct Sample { double A, Q, P; };
+  Sample sampleAt(double x) const;
+
+  /// Largest (|u| + c)/Δx over the nodes: the stable step is cfl / that.
+  double maxCharacteristicRate() const;
+  /// Node at which (|u| + c)/Δx is largest.
+  int fastestNode() const;
+
+  /// Outgoing invariants at the feet of the end characteristics (eq. 24), from the state at tⁿ:
+  /// inlet W_b = u − Γ at x = −λ_b Δt, outlet W_f = u + Γ at x = L − λ_f Δt.
+  void computeOutgoingInvariants(double dt);
+  double outgoingInvariant(End e) const { return e == End::Inlet ? wIn_ : wOut_; }
+
+  /// Advances nodes 1 … N−1 by dt (Lax–Wendroff). End nodes are left at tⁿ.
+  void stepInterior(double dt);
+  /// Q at the half node next to an end, at t^{n+1/2}, from the last stepInterior
+  /// (the mass flux through the inner face of the end's half cell).
+  double halfStepFlow(End e) const { return e == End::Inlet ? Qh_.front() : Qh_.back(); }
+
+  void setEnd(End e, double Ae, double Qe) {
+    const int i = endNode(e);
+    A[i] = Ae;
+    Q[i] = Qe;
+  }
+
+  /// ∫A dx by the trapezoid rule (the quantity the scheme conserves) [m³].
+  double volume() const;
+  /// ∫A0 dx [m³].
+  double referenceVolume() const;
+
+  /// Index of the first node whose state is not finite or has A ≤ 0, or −1.
+  int firstBadNode() const;
+
+ private:
+  double flux(double Ai, double Qi, const Wall& w) const {
+    return Qi * Qi / Ai + law_.fluxTerm(Ai, w, rho_);
+  }
+  double source(double Ai, double Qi, const Wall& w, double dA0, double dK) const {
+    return -friction_(Ai, Qi, w.A0) + law_.taperSource(Ai, w, dA0, dK, rho_);
+  }
+
+  std::string id_, name_;
+  physics::TubeLaw law_;
+  physics::InvariantMode mode_;
+  physics::Friction friction_;
+  double rho_;
+  int n_;
+  double dx_, length_;
+  bool tapered_;
+  // Per-node and per-half-node coefficients, computed once.
+  std::vector<Wall> wall_, wallH_;
+  std::vector<double> dA0_, dK_, dA0H_, dKH_;
+  // Scratch for the step (no allocation per step).
+  std::vector<double> G_, S_, Ah_, Qh_, Gh_, Sh_;
+  double wIn_ = 0, wOut_ = 0;
+};
+
+}  // namespace hemoloop::solvers

@@ -66,6 +66,9 @@ struct Range {
 /// Issues collected over the whole file.
 struct Diagnostics {
   std::vector<ModelIssue> issues;
+  /// Ids of elements that were declared but failed to load: references to them are not
+  /// reported again (their own errors already are).
+  std::set<std::string> brokenVessels;
   void error(const std::string& path, std::string msg) { issues.push_back({path, std::move(msg)}); }
 };
 
@@ -329,9 +332,11 @@ void readVessel(const json& j, std::size_t idx, const Units& u, Model& m, Diagno
   auto q0 = o.number("initial_flow", false, Range::any(), u.flow(), (L + "^3/s").c_str());
   auto sqrtA = o.boolean("friction_sqrt_area");
   o.finish();
-  if (!id || !law || !length || !rin || !rout) return;
-  if ((hasC && !v.waveSpeed) || (hasE && (!v.youngModulus || !v.wallThickness))) return;
-  if (!hasC && !hasE) return;
+  const bool stiffOk = (hasC && v.waveSpeed) || (hasE && v.youngModulus && v.wallThickness);
+  if (!id || !law || !length || !rin || !rout || !stiffOk || (hasC && hasE)) {
+    if (id) d.brokenVessels.insert(*id);
+    return;
+  }
   v.id = *id;
   v.name = name.value_or(*id);
   v.lawName = *law;
@@ -355,6 +360,7 @@ std::optional<EndRef> readEndRef(Obj& o, const Model& m, Diagnostics& d) {
   auto end = o.string("end", true, {"inlet", "outlet"});
   if (!vid || !end) return std::nullopt;
   const int vi = m.vesselIndex(*vid);
+  if (vi < 0 && d.brokenVessels.count(*vid)) return std::nullopt;
   if (vi < 0) {
     std::vector<std::string> ids;
     for (const auto& v : m.vessels) ids.push_back(v.id);
@@ -438,6 +444,10 @@ void readJunction(const json& j, std::size_t idx, Model& m, Diagnostics& d) {
         continue;
       }
       const int vi = m.vesselIndex(vid);
+      if (vi < 0 && d.brokenVessels.count(vid)) {
+        good = false;
+        continue;
+      }
       if (vi < 0) {
         d.error(fmt::format("{}/{}/{}", path, key, k), fmt::format("{}: unknown vessel id '{}'", what, vid));
         good = false;
@@ -468,6 +478,7 @@ void readProbe(const json& j, std::size_t idx, const Units& u, Model& m, Diagnos
   o.finish();
   if (!name || !vid) return;
   const int vi = m.vesselIndex(*vid);
+  if (vi < 0 && d.brokenVessels.count(*vid)) return;
   if (vi < 0) {
     d.error(path + "/vessel", fmt::format("probe '{}': unknown vessel id '{}'", *name, *vid));
     return;

@@ -26,7 +26,8 @@ struct Csv {
   std::vector<double> numbers(const std::string& name) const {
     const int c = col(name);
     std::vector<double> v;
-    for (const auto& r : rows) v.push_back(std::stod(r[c]));
+    // strtod, not stod: denormal values (1e-320) are valid data, not errors.
+    for (const auto& r : rows) v.push_back(std::strtod(r[c].c_str(), nullptr));
     return v;
   }
 };

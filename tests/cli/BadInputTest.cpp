@@ -1,0 +1,148 @@
+// Bad model input is refused before anything runs: non-zero exit, a message naming the file,
+// the vessel and the value at fault, and no results written.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "support/TestSupport.hpp"
+
+using namespace hemoloop::test;
+
+namespace {
+
+// A valid one-vessel model; each test breaks one thing in it.
+const std::string kVessel =
+    R"({"id": "carotid", "name": "test carotid", "law": "artery", "length": 0.126, "radius": 0.003,
+        "wave_speed": 6.6, "P0": 10000})";
+
+/// `text` with the first `from` replaced by `to` (no std::string::replace: GCC 12 -O3 warns
+/// falsely inside it, -Wrestrict).
+std::string replaced(const std::string& text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  return text.substr(0, at) + to + text.substr(at + from.size());
+}
+
+std::string modelWith(const std::string& vessel, const std::string& extraTop = "") {
+  return R"({"hemoloop_model": 1, "name": "bad-input test", )" + extraTop +
+         R"("run": {"duration_s": 0.01}, "vessels": [)" + vessel + R"(],
+  "boundaries": [
+    {"vessel": "carotid", "end": "inlet", "type": "flow", "flow": {"constant": 1e-6}},
+    {"vessel": "carotid", "end": "outlet", "type": "pressure", "pressure": {"constant": 10000}}],
+  "probes": [{"name": "mid", "vessel": "carotid", "x_rel": 0.5}]})";
+}
+
+struct Refusal {
+  int code;
+  std::string output;
+  bool wroteResults;
+};
+
+Refusal runModel(const std::string& name, const std::string& text) {
+  const std::string dir = scratchDir("bad-input/" + name);
+  const std::string file = dir + "/" + name + ".json";
+  writeFile(file, text);
+  const auto r = runHemoloop("run '" + file + "' --out '" + dir + "/out' -q");
+  return {r.exitCode, r.output, std::filesystem::exists(dir + "/out/probes.csv")};
+}
+
+void expectRefused(const Refusal& r, std::initializer_list<std::string> mustMention) {
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_FALSE(r.wroteResults) << "nothing may run on a bad model";
+  for (const auto& s : mustMention) EXPECT_NE(r.output.find(s), std::string::npos) << "missing '" << s << "' in:\n" << r.output;
+}
+
+}  // namespace
+
+TEST(BadInput, ValidModelRuns) {
+  // The reference the other cases break: it must run.
+  const auto r = runModel("valid", modelWith(kVessel));
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(r.wroteResults);
+}
+
+TEST(BadInput, MalformedJsonNamesFileLineAndColumn) {
+  const std::string text = replaced(modelWith(kVessel), "\"run\"", "\"oops\" \"run\"");  // no colon, no value
+  expectRefused(runModel("malformed", text), {"malformed.json", "malformed JSON", "line 1"});
+}
+
+TEST(BadInput, MissingRequiredKeyIsNamed) {
+  const std::string v = R"({"id": "carotid", "law": "artery", "radius": 0.003, "wave_speed": 6.6})";
+  expectRefused(runModel("missing", modelWith(v)), {"missing.json", "vessel 'carotid'", "'length'", "/vessels/0/length"});
+}
+
+TEST(BadInput, UnknownKeyGetsADidYouMean) {
+  const std::string v = replaced(kVessel, "\"length\"", "\"lenght\"");
+  expectRefused(runModel("unknown", modelWith(v)), {"unknown.json", "vessel 'carotid'", "'lenght'", "did you mean 'length'"});
+}
+
+TEST(BadInput, NonPositiveLengthIsRefusedWithItsValue) {
+  const std::string v = replaced(kVessel, "0.126", "-0.126");
+  expectRefused(runModel("length", modelWith(v)), {"length.json", "vessel 'carotid'", "'length' = -0.126", "> 0"});
+}
+
+TEST(BadInput, ZeroRadiusIsRefusedWithItsValue) {
+  const std::string v = replaced(kVessel, "0.003", "0");
+  expectRefused(runModel("radius", modelWith(v)), {"radius.json", "vessel 'carotid'", "'radius' = 0", "> 0"});
+}
+
+TEST(BadInput, NegativeWaveSpeedIsRefusedWithItsValue) {
+  const std::string v = replaced(kVessel, "6.6", "-6.6");
+  expectRefused(runModel("wavespeed", modelWith(v)), {"wavespeed.json", "vessel 'carotid'", "'wave_speed' = -6.6"});
+}
+
+TEST(BadInput, UnknownLawIsRefusedWithTheAcceptedOnes) {
+  const std::string v = replaced(kVessel, "\"artery\"", "\"arterie\"");
+  expectRefused(runModel("law", modelWith(v)), {"law.json", "vessel 'carotid'", "\"arterie\"", "artery, vein, portal"});
+}
+
+TEST(BadInput, NonNumericValueIsRefused) {
+  const std::string v = replaced(kVessel, "0.126", "\"NaN\"");
+  expectRefused(runModel("nan", modelWith(v)), {"nan.json", "vessel 'carotid'", "'length' must be a number"});
+}
+
+TEST(BadInput, AllErrorsAreReportedAtOnce) {
+  const std::string v = replaced(replaced(kVessel, "0.126", "-1"), "0.003", "-2");
+  expectRefused(runModel("several", modelWith(v)), {"2 errors", "'length' = -1", "'radius' = -2"});
+}
+
+TEST(BadInput, DanglingVesselEndIsNamed) {
+  // Drop the outlet boundary (and the comma before it).
+  const std::string text = replaced(modelWith(kVessel),
+                                    ",\n    {\"vessel\": \"carotid\", \"end\": \"outlet\", \"type\": \"pressure\", "
+                                    "\"pressure\": {\"constant\": 10000}}", "");
+  expectRefused(runModel("dangling", text), {"vessel 'carotid'", "outlet is not attached"});
+}
+
+TEST(BadInput, ForcedTimeStepAboveTheStableLimitIsRefused) {
+  // c0 = 6.6 m/s on Δx ≤ 1 mm: the stable step is ≈ 1.5e-4 s; 5e-4 s is a Courant number > 3.
+  const auto r = runModel("timestep", modelWith(kVessel, R"("numerics": {"time_step_s": 0.0005}, )"));
+  expectRefused(r, {"timestep.json", "time_step_s", "vessel 'carotid'", "stable limit"});
+}
+
+TEST(BadInput, MissingModelFileIsAUsageError) {
+  const auto r = runHemoloop("run /nonexistent/model.json -q");
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.output.find("/nonexistent/model.json"), std::string::npos) << r.output;
+}
+
+TEST(Cli, HelpExplainsEveryRunOption) {
+  const auto top = runHemoloop("--help");
+  EXPECT_EQ(top.exitCode, 0);
+  EXPECT_NE(top.output.find("run"), std::string::npos);
+  const auto run = runHemoloop("run --help");
+  EXPECT_EQ(run.exitCode, 0);
+  for (const char* opt : {"--out", "--threads", "--dx", "--cfl", "--duration", "--quiet", "probes.csv"})
+    EXPECT_NE(run.output.find(opt), std::string::npos) << opt << " not in:\n" << run.output;
+}
+
+TEST(Cli, RunWritesLongFormProbesAndSummary) {
+  const std::string dir = scratchDir("cli-run");
+  writeFile(dir + "/m.json", modelWith(kVessel));
+  const auto r = runHemoloop("run '" + dir + "/m.json' --out '" + dir + "/out' -q");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const auto csv = readCsv(dir + "/out/probes.csv");
+  EXPECT_EQ(csv.header, (std::vector<std::string>{"probe", "t_s", "P_Pa", "Q_m3_s", "A_m2"}));
+  // 0.01 s sampled every 5e-4 s, plus t = 0: 21 rows for the one probe.
+  EXPECT_EQ(csv.rows.size(), 21u);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/out/summary.json"));
+}

@@ -98,11 +98,37 @@ int runCommand(const RunOptions& opt) {
                                m.run.duration, opt.out);
     coupling::RunReport rep;
     std::string failure;
+    const bool periodic = m.run.period.has_value();
     try {
-      rep = sim->run(m.run.duration, &stats, [&](double t, double T) {
-        if (!opt.quiet) std::cerr << fmt::format("\r  t = {:.4f} / {:.4f} s", t, T) << std::flush;
-      });
-      if (!opt.quiet) std::cerr << "\n";
+      if (periodic) {
+        const int maxCycles = m.run.cycles.value_or(30);
+        if (!opt.quiet)
+          std::cerr << fmt::format("  periodic run: period {:g} s, at most {} cycles, stop at J < {:g}\n", *m.run.period,
+                                   maxCycles, m.run.tolerance);
+        double wallSoFar = 0;
+        const auto pr = sim->runPeriodic(*m.run.period, maxCycles, m.run.tolerance, [&](const auto& c) {
+          wallSoFar += c.wallSeconds;
+          if (opt.quiet) return;
+          const double left = (maxCycles - c.cycle) * wallSoFar / c.cycle;
+          std::cerr << fmt::format("  cycle {:3d}  J = {:<10}  {:.2f} s  (at most {:.0f} s left)\n", c.cycle,
+                                   std::isnan(c.J) ? std::string("-") : fmt::format("{:.3e}", c.J), c.wallSeconds, left);
+        });
+        rep = pr.run;
+        for (std::size_t k = 0; k < pr.lastTimes.size(); ++k) stats.sample(pr.lastTimes[k], pr.lastProbes[k]);
+        summary["cycles"] = pr.cycles;
+        summary["converged"] = pr.converged;
+        summary["tolerance"] = m.run.tolerance;
+        summary["J"] = pr.J;
+        summary["period_s"] = *m.run.period;
+        summary["wall_seconds_per_cycle"] = pr.cycles ? pr.run.wallSeconds / pr.cycles : 0.0;
+        summary["probes_csv_holds"] = "last cycle, t_s from its start";
+      } else {
+        rep = sim->run(m.run.duration, &stats, [&](double t, double T) {
+          if (!opt.quiet) std::cerr << fmt::format("\r  t = {:.4f} / {:.4f} s", t, T) << std::flush;
+        });
+        if (!opt.quiet) std::cerr << "\n";
+        summary["probes_csv_holds"] = "whole run";
+      }
     } catch (const coupling::SimulationError& e) {
       failure = e.what();
       code = 3;

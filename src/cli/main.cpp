@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "cli/CompareCommand.hpp"
 #include "cli/RunCommand.hpp"
 
 int main(int argc, char** argv) {
@@ -34,11 +35,23 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   run->add_flag("-q,--quiet", ro.quiet, "No progress line on stderr.");
 
+  hemoloop::cli::CompareOptions co;
+  auto* cmp = app.add_subcommand("compare",
+                                 "Error measures of one probe of a probes.csv against a reference CSV (Xiao et al. 2014 /\n"
+                                 "Boileau et al. 2015): RMS, MAX, SYS, DIAS in %, pressure relative point by point,\n"
+                                 "flow and radius change relative to the reference's max |value|. The reference has\n"
+                                 "t_in_cycle_s (or t_s) and any of P_kPa, Q_ml_per_s, dr_mm; sim is interpolated at its times.");
+  cmp->add_option("probes", co.probes, "probes.csv of a run (periodic runs hold the last cycle)")->required()->check(CLI::ExistingFile);
+  cmp->add_option("reference", co.reference, "reference CSV")->required()->check(CLI::ExistingFile);
+  cmp->add_option("-p,--probe", co.probe, "probe name in probes.csv")->required();
+  cmp->add_option("--shift", co.shift, "compare sim(t) with ref(t + shift) [s] (e.g. 0.055 for the 3D carotid)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
   if (run->parsed()) return hemoloop::cli::runCommand(ro);
+  if (cmp->parsed()) return hemoloop::cli::compareCommand(co);
   return 0;
 }

@@ -1,6 +1,7 @@
 #include "coupling/Network.hpp"
 
 #include <cmath>
+#include <map>
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
 
@@ -9,7 +10,23 @@ namespace hemoloop::coupling {
 Network::Network(const model::Model& m) {
   vessels_.reserve(m.vessels.size());
   for (const auto& v : m.vessels) vessels_.emplace_back(v, m.blood, m.numerics);
-  for (const auto& b : m.boundaries) ends_.push_back({b.at.vessel, solvers::makeEndCondition(b)});
+  for (const auto& b : m.boundaries)
+    couplers_.push_back(std::make_unique<EndCoupler>(
+        b.at.vessel, solvers::makeEndCondition(b),
+        fmt::format("boundary at vessel '{}' {}", m.vessels[b.at.vessel].id, model::endName(b.at.end))));
+  for (const auto& j : m.junctions) {
+    auto c = std::make_unique<JunctionCoupler>(j);
+    junctions_.push_back(c.get());
+    couplers_.push_back(std::move(c));
+  }
+  std::map<int, std::vector<const BedCoupler*>> drains;
+  for (const auto& b : m.beds) {
+    auto c = std::make_unique<BedCoupler>(b);
+    beds_.push_back(c.get());
+    drains[b.vein].push_back(c.get());
+    couplers_.push_back(std::move(c));
+  }
+  for (auto& [vein, beds] : drains) couplers_.push_back(std::make_unique<BedDrainCoupler>(vein, beds));
 }
 
 template <class F>
@@ -18,8 +35,8 @@ void Network::forEachVessel(F&& f) {
 }
 
 template <class F>
-void Network::forEachEnd(F&& f) {
-  tbb::parallel_for(std::size_t(0), ends_.size(), [&](std::size_t i) { f(ends_[i]); });
+void Network::forEachCoupler(F&& f) {
+  tbb::parallel_for(std::size_t(0), couplers_.size(), [&](std::size_t i) { f(*couplers_[i]); });
 }
 
 Network::StepLimit Network::stableStep(double cfl) const {
@@ -34,17 +51,14 @@ Network::StepLimit Network::stableStep(double cfl) const {
 
 void Network::step(double dt) {
   forEachVessel([&](solvers::Vessel& v) { v.computeOutgoingInvariants(dt); });
-  forEachEnd([&](AttachedEnd& e) { e.condition->advance(t_, dt, vessels_[e.vessel]); });
+  forEachCoupler([&](Coupler& c) { c.advance(t_, dt, vessels_); });
   forEachVessel([&](solvers::Vessel& v) { v.stepInterior(dt); });
   const double tNew = t_ + dt;
-  forEachEnd([&](AttachedEnd& e) {
-    auto& v = vessels_[e.vessel];
+  forEachCoupler([&](Coupler& c) {
     try {
-      const auto s = e.condition->solve(tNew, dt, v);
-      v.setEnd(e.condition->end(), s.A, s.Q);
-    } catch (const solvers::EndSolveError& err) {
-      throw SimulationError(fmt::format("vessel '{}' ({}), {}, t = {:.6f} s: {}", v.id(), v.name(),
-                                        model::endName(e.condition->end()), tNew, err.what()));
+      c.solve(tNew, dt, vessels_);
+    } catch (const std::runtime_error& err) {  // EndSolveError, JunctionSolveError
+      throw SimulationError(fmt::format("{}, t = {:.6f} s: {}", c.describe(), tNew, err.what()));
     }
   });
   t_ = tNew;
@@ -53,7 +67,7 @@ void Network::step(double dt) {
 double Network::volume() const {
   double s = 0.0;
   for (const auto& v : vessels_) s += v.volume();
-  for (const auto& e : ends_) s += e.condition->volume();
+  for (const auto& c : couplers_) s += c->volume();
   return s;
 }
 

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "model/Model.hpp"
-#include "solvers/BoundaryConditions.hpp"
+#include "coupling/Couplers.hpp"
 #include "solvers/Vessel.hpp"
 
 namespace hemoloop::coupling {
@@ -51,18 +51,21 @@ class Network {
   /// physical (A ≤ 0, NaN, Inf).
   void checkPhysical() const;
 
+  const std::vector<std::unique_ptr<Coupler>>& couplers() const { return couplers_; }
+  /// The bed couplers, in model order (for results).
+  const std::vector<const BedCoupler*>& beds() const { return beds_; }
+  const std::vector<const JunctionCoupler*>& junctions() const { return junctions_; }
+
  private:
-  struct AttachedEnd {
-    int vessel;
-    std::unique_ptr<solvers::EndCondition> condition;
-  };
   template <class F>
   void forEachVessel(F&& f);
   template <class F>
-  void forEachEnd(F&& f);
+  void forEachCoupler(F&& f);
 
   std::vector<solvers::Vessel> vessels_;
-  std::vector<AttachedEnd> ends_;
+  std::vector<std::unique_ptr<Coupler>> couplers_;
+  std::vector<const BedCoupler*> beds_;
+  std::vector<const JunctionCoupler*> junctions_;
   double t_ = 0.0;
 };
 

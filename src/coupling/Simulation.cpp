@@ -40,6 +40,74 @@ std::vector<ProbeValue> Simulation::probeValues() const {
 }
 
 RunReport Simulation::run(double duration, ProbeSink* sink, const Progress& progress) {
+  return run(duration, [&](double t) {
+    if (sink) sink->sample(t, probeValues());
+  }, progress);
+}
+
+std::size_t Simulation::convergenceNodeCount() const { return model_.probes.size() + 3 * net_.beds().size(); }
+
+void Simulation::sampleConvergenceNodes(analysis::CycleSignals& into) const {
+  std::size_t k = 0;
+  for (const auto& p : model_.probes) {
+    const auto s = net_.vessels()[p.vessel].sampleAt(p.x);
+    into.P[k].push_back(s.P), into.Q[k].push_back(s.Q), ++k;
+  }
+  for (const auto* b : net_.beds()) {
+    const auto& st = b->bed().state();
+    for (int c = 0; c < 3; ++c) {
+      into.P[k].push_back(st.P[c]);
+      into.Q[k].push_back(b->bed().flow(st, c, st.P[2]));
+      ++k;
+    }
+  }
+}
+
+Simulation::PeriodicReport Simulation::runPeriodic(double period, int maxCycles, double tol,
+                                                   const CycleProgress& progress) {
+  PeriodicReport rep;
+  analysis::CycleSignals prev, cur;
+  prev.resize(convergenceNodeCount());
+  cur.resize(convergenceNodeCount());
+  rep.run.volumeStart = net_.volume();
+  rep.run.minStep = INFINITY;
+  for (int k = 1; k <= maxCycles; ++k) {
+    cur.clearSamples();
+    const double t0 = net_.time();
+    std::vector<double> times;
+    std::vector<std::vector<ProbeValue>> probes;
+    const RunReport r = run(period, [&](double t) {
+      sampleConvergenceNodes(cur);
+      times.push_back(t - t0);
+      probes.push_back(probeValues());
+    });
+    rep.run.steps += r.steps;
+    rep.run.wallSeconds += r.wallSeconds;
+    rep.run.minStep = std::min(rep.run.minStep, r.minStep);
+    rep.run.maxStep = std::max(rep.run.maxStep, r.maxStep);
+    rep.cycles = k;
+    rep.cycleWallSeconds.push_back(r.wallSeconds);
+    rep.lastTimes = std::move(times);
+    rep.lastProbes = std::move(probes);
+    double J = NAN;
+    if (k > 1) {
+      J = analysis::cycleChange(prev, cur);
+      rep.J.push_back(J);
+    }
+    if (progress) progress({k, J, r.wallSeconds});
+    std::swap(prev, cur);
+    if (k > 1 && J < tol) {
+      rep.converged = true;
+      break;
+    }
+  }
+  rep.run.endTime = net_.time();
+  rep.run.volumeEnd = net_.volume();
+  rep.run.gridNodes = net_.gridNodes();
+  return rep;
+}
+
+RunReport Simulation::run(double duration, const OnSample& onSample, const Progress& progress) {
   const auto wall0 = std::chrono::steady_clock::now();
   RunReport rep;
   rep.gridNodes = net_.gridNodes();
@@ -49,7 +117,7 @@ RunReport Simulation::run(double duration, ProbeSink* sink, const Progress& prog
   const long long macro = std::llround(duration / dtc);
   const long long every = std::max(1LL, std::llround(model_.run.outputInterval / dtc));
   const double t0 = net_.time();
-  if (sink) sink->sample(net_.time(), probeValues());
+  if (onSample) onSample(net_.time());
   auto lastProgress = wall0;
   for (long long k = 1; k <= macro; ++k) {
     const int n = substeps();
@@ -74,7 +142,7 @@ RunReport Simulation::run(double duration, ProbeSink* sink, const Progress& prog
     rep.minStep = std::min(rep.minStep, dt);
     rep.maxStep = std::max(rep.maxStep, dt);
     net_.checkPhysical();
-    if (sink && k % every == 0) sink->sample(net_.time(), probeValues());
+    if (onSample && k % every == 0) onSample(net_.time());
     if (progress) {
       const auto now = std::chrono::steady_clock::now();
       if (now - lastProgress > std::chrono::seconds(1) || k == macro) {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/CycleChange.hpp"
 #include "coupling/Network.hpp"
 #include "model/Model.hpp"
 
@@ -42,14 +43,40 @@ class Simulation {
   const model::Model& model() const { return model_; }
 
   using Progress = std::function<void(double t, double tEnd)>;
-  /// Runs [t, t + duration] and samples the probes every output interval (also at t = start).
+  using OnSample = std::function<void(double t)>;
+  /// Runs [t, t + duration]; calls onSample every output interval (also at the start).
+  RunReport run(double duration, const OnSample& onSample, const Progress& progress = {});
+  /// Same, writing the probes to a sink.
   RunReport run(double duration, ProbeSink* sink, const Progress& progress = {});
+
+  struct CycleInfo {
+    int cycle;
+    double J;  ///< NaN for the first cycle
+    double wallSeconds;
+  };
+  using CycleProgress = std::function<void(const CycleInfo&)>;
+  struct PeriodicReport {
+    RunReport run;
+    std::vector<double> J;  ///< J_k for k = 2 … cycles (eq. 26)
+    std::vector<double> cycleWallSeconds;
+    int cycles = 0;
+    bool converged = false;
+    /// The last cycle: sample times re-zeroed at its start, probe values per sample.
+    std::vector<double> lastTimes;
+    std::vector<std::vector<ProbeValue>> lastProbes;
+  };
+  /// Runs whole cycles of `period` until J_k < tol or maxCycles; J over the convergence nodes.
+  PeriodicReport runPeriodic(double period, int maxCycles, double tol, const CycleProgress& progress = {});
 
   /// Sub-steps per coupling interval Δt_c for the current state.
   int substeps() const;
 
- private:
   std::vector<ProbeValue> probeValues() const;
+  /// Convergence node set of DESIGN.md §7: every probe, then every bed compartment (P_c, Q_c).
+  void sampleConvergenceNodes(analysis::CycleSignals& into) const;
+  std::size_t convergenceNodeCount() const;
+
+ private:
   const model::Model& model_;
   Network net_;
 };

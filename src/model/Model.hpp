@@ -2,6 +2,7 @@
 // The model description: everything a run needs, in SI units, validated, and nothing about how
 // it is solved. Built by ModelLoader from a JSON file (units converted there, once).
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -62,6 +63,18 @@ struct JunctionSpec {
   std::vector<EndRef> ends;  ///< 2 to 4 vessel ends meeting
 };
 
+/// Three-compartment RLC microvasculature joining an artery outlet to a vein inlet (§5).
+struct BedSpec {
+  std::string id, name;
+  int artery = -1;  ///< vessel whose outlet feeds the bed
+  int vein = -1;    ///< vessel whose inlet receives it (several beds may share one)
+  double Rin = 0;   ///< series resistance before C_al [Pa·s/m³]
+  struct Compartment {
+    double R = 0, L = 0, C = 0, Pinit = 0;  ///< [Pa·s/m³, Pa·s²/m³, m³/Pa, Pa]
+  };
+  std::array<Compartment, 3> c;  ///< arterioles, capillaries, venules
+};
+
 struct ProbeSpec {
   std::string name;
   int vessel = -1;
@@ -95,7 +108,9 @@ struct Model {
   std::vector<VesselSpec> vessels;
   std::vector<BoundarySpec> boundaries;
   std::vector<JunctionSpec> junctions;
+  std::vector<BedSpec> beds;
   std::vector<ProbeSpec> probes;
+  nlohmann::json layout;    ///< schematic 2D coordinates for drawing (not used by the solver)
   nlohmann::json metadata;  ///< free-form (sources, notes), carried into the summary
 
   int vesselIndex(const std::string& id) const {

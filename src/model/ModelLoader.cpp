@@ -462,7 +462,61 @@ void readJunction(const json& j, std::size_t idx, Model& m, Diagnostics& d) {
     d.error(path, fmt::format("{}: a junction joins 2 to 4 vessel ends, got {}", what, js.ends.size()));
     return;
   }
+  const auto outlets = std::count_if(js.ends.begin(), js.ends.end(), [](const EndRef& e) { return e.end == End::Outlet; });
+  if (outlets == 0 || outlets == static_cast<long>(js.ends.size())) {
+    d.error(path, fmt::format("{}: every vessel meets it with its {}; blood must come in through at least one outlet "
+                              "and leave through at least one inlet",
+                              what, outlets == 0 ? "inlet" : "outlet"));
+    return;
+  }
   m.junctions.push_back(std::move(js));
+}
+
+void readBed(const json& j, std::size_t idx, const Units& u, Model& m, Diagnostics& d) {
+  const std::string path = fmt::format("/beds/{}", idx);
+  std::string what = fmt::format("bed #{}", idx);
+  if (j.is_object() && j.contains("id") && j["id"].is_string()) what = fmt::format("bed '{}'", j["id"].get<std::string>());
+  Obj o(j, path, what, d);
+  if (!o.ok()) return;
+  BedSpec b;
+  const std::string R = u.pressureName + "*s/" + u.lengthName + "^3", L = u.pressureName + "*s^2/" + u.lengthName + "^3",
+                    C = u.lengthName + "^3/" + u.pressureName;
+  b.id = o.string("id", true).value_or("");
+  b.name = o.string("name", false).value_or(b.id);
+  auto art = o.string("artery", true);
+  auto vein = o.string("vein", true);
+  b.Rin = o.number("R_in", false, Range::nonNegative(), u.resistance(), R.c_str()).value_or(0.0);
+  bool good = !b.id.empty();
+  for (const std::string ref : {"artery", "vein"}) {
+    const auto& id = ref == "artery" ? art : vein;
+    if (!id) { good = false; continue; }
+    const int vi = m.vesselIndex(*id);
+    if (vi < 0) {
+      if (!d.brokenVessels.count(*id)) d.error(path + "/" + ref, fmt::format("{}: unknown vessel id '{}'", what, *id));
+      good = false;
+    } else (ref == "artery" ? b.artery : b.vein) = vi;
+  }
+  const char* names[3] = {"arterioles", "capillaries", "venules"};
+  bool pinit[3] = {false, false, false};
+  for (int k = 0; k < 3; ++k) {
+    const json* cj = o.object(names[k], true);
+    if (!cj) { good = false; continue; }
+    Obj co(*cj, path + "/" + names[k], what + " " + names[k], d);
+    auto r = co.number("R", true, Range::positive(), u.resistance(), R.c_str());
+    auto l = co.number("L", false, Range::nonNegative(), u.inertance(), L.c_str());
+    auto c = co.number("C", true, Range::positive(), u.compliance(), C.c_str());
+    auto p = co.number("P_init", false, Range::any(), u.pressure, u.pressureName.c_str());
+    co.finish();
+    if (!r || !c) { good = false; continue; }
+    b.c[k] = {*r, l.value_or(0.0), *c, p.value_or(0.0)};
+    pinit[k] = p.has_value();
+  }
+  o.finish();
+  if (!good) return;
+  // Unset initial pressures start at the rest pressure of the vessel on that side.
+  for (int k = 0; k < 3; ++k)
+    if (!pinit[k]) b.c[k].Pinit = k < 2 ? m.vessels[b.artery].P0 : m.vessels[b.vein].P0;
+  m.beds.push_back(std::move(b));
 }
 
 void readProbe(const json& j, std::size_t idx, const Units& u, Model& m, Diagnostics& d) {
@@ -504,6 +558,13 @@ void checkAttachments(const Model& m, Diagnostics& d) {
     users[{m.boundaries[i].at.vessel, int(m.boundaries[i].at.end)}].push_back(fmt::format("boundary #{}", i));
   for (const auto& j : m.junctions)
     for (const auto& e : j.ends) users[{e.vessel, int(e.end)}].push_back(fmt::format("junction '{}'", j.id));
+  // A vein inlet may collect several beds (their flows add): count it as one attachment.
+  std::map<int, std::vector<std::string>> veinBeds;
+  for (const auto& b : m.beds) {
+    users[{b.artery, int(End::Outlet)}].push_back(fmt::format("bed '{}'", b.id));
+    veinBeds[b.vein].push_back(b.id);
+  }
+  for (const auto& [v, ids] : veinBeds) users[{v, int(End::Inlet)}].push_back(fmt::format("beds {}", Obj::join(ids)));
   for (std::size_t v = 0; v < m.vessels.size(); ++v) {
     for (End e : {End::Inlet, End::Outlet}) {
       const auto it = users.find({int(v), int(e)});
@@ -588,6 +649,9 @@ Model loadModel(const json& doc, const std::string& file) {
     for (std::size_t i = 0; i < bs->size(); ++i) readBoundary((*bs)[i], i, u, m, d);
   if (const json* js = root.array("junctions", false))
     for (std::size_t i = 0; i < js->size(); ++i) readJunction((*js)[i], i, m, d);
+  if (const json* bs = root.array("beds", false))
+    for (std::size_t i = 0; i < bs->size(); ++i) readBed((*bs)[i], i, u, m, d);
+  if (const json* lj = root.object("layout", false)) m.layout = *lj;
   if (const json* ps = root.array("probes", false))
     for (std::size_t i = 0; i < ps->size(); ++i) readProbe((*ps)[i], i, u, m, d);
   root.finish();

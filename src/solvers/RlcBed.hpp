@@ -1,0 +1,53 @@
+#pragma once
+// Three-compartment RLC microvasculature (DESIGN.md §5, paper eq. 9–10, Figure 2):
+// arterioles (al) → capillaries (cp) → venules (vn), each a capacitor C_c with pressure P_c and
+// an inductor–resistor branch L_c, R_c carrying Q_c to the next compartment:
+//
+//   dP_c/dt = (Q_c^in − Q_c)/C_c,    dQ_c/dt = (P_c − P_c^out − R_c Q_c)/L_c
+//   Q_al^in = Q^in (artery outlet),   P_al^out = P_cp,  P_cp^out = P_vn,  P_vn^out = P^out (vein inlet)
+//   Q^out = Q_vn (into the vein)
+//
+// L_c = 0 makes the branch algebraic: Q_c = (P_c − P_c^out)/R_c. Integrated by RK4 with Q^in and
+// P^out held at their values at the step's start. The artery outlet sees P(A) − R_in Q = P_al.
+// Stressed volume Σ C_c P_c (no unstressed volume, as the paper).
+
+#include <array>
+
+namespace hemoloop::solvers {
+
+struct RlcCompartment {
+  double R = 0, L = 0, C = 0;  ///< [Pa·s/m³, Pa·s²/m³, m³/Pa]
+};
+
+class RlcBed {
+ public:
+  struct State {
+    std::array<double, 3> P{};  ///< P_al, P_cp, P_vn [Pa]
+    std::array<double, 3> Q{};  ///< Q_al, Q_cp, Q_vn [m³/s] (only meaningful where L > 0)
+  };
+
+  RlcBed(std::array<RlcCompartment, 3> c, double Rin, State initial);
+
+  /// Advances by dt with inflow Qin [m³/s] and outflow pressure Pout [Pa] held fixed.
+  void advance(double dt, double Qin, double Pout);
+
+  double inletResistance() const { return Rin_; }
+  double arteriolePressure() const { return s_.P[0]; }
+  /// Flow into the vein, Q_vn (algebraic if L_vn = 0, with the last Pout).
+  double outflow() const { return flow(s_, 2, lastPout_); }
+  double volume() const { return c_[0].C * s_.P[0] + c_[1].C * s_.P[1] + c_[2].C * s_.P[2]; }
+  const State& state() const { return s_; }
+  void setState(const State& s) { s_ = s; }
+  const std::array<RlcCompartment, 3>& compartments() const { return c_; }
+  /// Branch flow Q_k of state s (algebraic where L_k = 0).
+  double flow(const State& s, int k, double Pout) const;
+
+ private:
+  State rate(const State& s, double Qin, double Pout) const;
+  std::array<RlcCompartment, 3> c_;
+  double Rin_;
+  State s_;
+  double lastPout_;
+};
+
+}  // namespace hemoloop::solvers

@@ -1,0 +1,66 @@
+#include "parallel/ScheduleSimulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+#include <utility>
+
+#include "parallel/Metrics.hpp"
+
+namespace hemoloop::parallel {
+
+ScheduleSimulator::ScheduleSimulator(std::vector<double> seconds)
+    : ScheduleSimulator(seconds, seconds) {}
+
+ScheduleSimulator::ScheduleSimulator(std::vector<double> planSeconds,
+                                     std::vector<double> actualSeconds)
+    : plan_(std::move(planSeconds)), actual_(std::move(actualSeconds)) {
+  if (plan_.size() != actual_.size())
+    throw std::invalid_argument("ScheduleSimulator: planning and actual times differ in length");
+  for (double s : actual_)
+    if (!std::isfinite(s) || s < 0)
+      throw std::invalid_argument("ScheduleSimulator: task times must be finite and >= 0");
+  serialSeconds_ = std::accumulate(actual_.begin(), actual_.end(), 0.0);
+}
+
+ScheduleSimulator ScheduleSimulator::fromTasks(const std::vector<Task>& tasks) {
+  return ScheduleSimulator(expectedSeconds(tasks));
+}
+
+ScheduleSimulator ScheduleSimulator::fromReport(const ExecutionReport& report) {
+  std::vector<double> measured;
+  measured.reserve(report.tasks.size());
+  for (const auto& r : report.tasks) measured.push_back(r.seconds);
+  return ScheduleSimulator(std::move(measured));
+}
+
+Prediction ScheduleSimulator::predict(const Scheduler& scheduler, int p) const {
+  if (p < 1) throw std::invalid_argument("ScheduleSimulator: p must be at least 1");
+  Prediction out;
+  out.workers = p;
+  // A dynamic scheduler sees the actual durations; a static one commits to its estimates.
+  out.plan = scheduler.isStatic() ? scheduler.plan(plan_, p) : scheduler.plan(actual_, p);
+  out.busySeconds.assign(static_cast<std::size_t>(p), 0.0);
+  for (std::size_t w = 0; w < out.plan.lists.size(); ++w)
+    for (std::size_t i : out.plan.lists[w]) out.busySeconds[w] += actual_[i];
+  out.makespanSeconds = *std::max_element(out.busySeconds.begin(), out.busySeconds.end());
+  out.cLoss = cLoss(out.busySeconds);
+  out.cVar = cVar(out.busySeconds);
+  if (out.makespanSeconds > 0) {
+    out.speedup = speedup(serialSeconds_, out.makespanSeconds);
+    out.efficiency = out.speedup / p;
+  } else {
+    out.speedup = 1.0;
+    out.efficiency = 1.0 / p;
+  }
+  return out;
+}
+
+std::vector<Prediction> ScheduleSimulator::sweep(const Scheduler& scheduler, int pMax) const {
+  std::vector<Prediction> out;
+  for (int p = 1; p <= pMax; ++p) out.push_back(predict(scheduler, p));
+  return out;
+}
+
+}  // namespace hemoloop::parallel

@@ -1,0 +1,754 @@
+#!/usr/bin/env python3
+"""Build hemoloop's built-in whole-body model (models/whole_body.json) from the parameter data.
+
+The data (../shared/data: vessels.csv, topology.csv, microvasculature.csv, heart.json and their
+README) is read-only and carries every number with its source. This script only re-expresses it
+in the model-file format of docs/model-format.md (units cm + mmHg), adds the run/numerics
+settings and a schematic body map (layout), validates the network, and writes the file.
+
+Nothing here changes a number of the data, except entries of OVERRIDES below (none at present):
+each override names the value it replaces and the evidence for it, and is listed in the output's
+metadata.overrides. Standard library only; the output is deterministic.
+
+Usage: python3 scripts/build_whole_body_model.py [--data DIR] [--out FILE]
+"""
+
+import argparse
+import csv
+import hashlib
+import json
+import os
+import sys
+from decimal import Decimal, getcontext
+
+SCRIPT = "scripts/build_whole_body_model.py"
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DEFAULT_DATA = os.path.normpath(os.path.join(REPO, "..", "shared", "data"))
+DEFAULT_OUT = os.path.join(REPO, "models", "whole_body.json")
+DATA_FILES = ["README.md", "vessels.csv", "topology.csv", "microvasculature.csv", "heart.json"]
+
+# ---------------------------------------------------------------------------------------------
+# Unit conversion (DESIGN.md §2): 1 mmHg = 133.322 Pa, 1 ml = 1e-6 m^3. Lengths in the CSVs are
+# already cm, pressures mmHg, wave speeds cm/s; only the SI columns / heart.json are converted.
+# ---------------------------------------------------------------------------------------------
+# Conversions are done in decimal arithmetic on the values as written in the data, then rounded
+# once to the nearest double: 5e-5 m^3 becomes 50 ml, not 50.00000000000001.
+getcontext().prec = 40
+_MMHG = Decimal("133.322")
+_ML = Decimal("1e-6")
+
+
+def D(v):
+    return v if isinstance(v, Decimal) else Decimal(repr(v)) if isinstance(v, float) else Decimal(str(v))
+
+
+def R_si(v):    # Pa s/m^3 -> mmHg s/ml   (also L: Pa s^2/m^3 -> mmHg s^2/ml, E: Pa/m^3 -> mmHg/ml, S_v)
+    return float(D(v) * _ML / _MMHG)
+
+
+def C_si(v):    # m^3/Pa -> ml/mmHg
+    return float(D(v) * _MMHG / _ML)
+
+
+def B_si(v):    # Pa s^2/m^6 -> mmHg s^2/ml^2
+    return float(D(v) * _ML * _ML / _MMHG)
+
+
+def V_si(v):    # m^3 -> ml
+    return float(D(v) / _ML)
+
+
+# ---------------------------------------------------------------------------------------------
+# Overrides: {"<json path in the output model>": {"value": <new, in model units>, "evidence": "..."}}
+# e.g. "beds/M4/arterioles/R" or "heart/pulmonary/links/pcp->pvn/R" or "vessels/99/P0".
+# Empty: every number below is the data's. (R_pcp = 1.0e7 Pa s/m^3 is already in heart.json,
+# with its evidence; it is carried as a note, not overridden here.)
+# ---------------------------------------------------------------------------------------------
+OVERRIDES = {}
+
+# heart.json's pulmonary inertances of 1e-12 Pa s^2/m^3 are the CellML source's sentinel for
+# "no inertance" (heart.json pulmonary._notes: "L = 1e-12 in the source means 'no inertance'
+# (treat those flows algebraically: Q = dP/R)"). Such links get no "L" (format: L optional,
+# absent = resistive) rather than 7.5e-21 mmHg s^2/ml, which would be an absurdly stiff ODE.
+NO_INERTANCE_SENTINEL_SI = 1e-12
+
+RUN = {"period_s": None, "cycles": 40, "tolerance": 0.05, "output_interval_s": 0.0005}
+NUMERICS = {"dx": 0.1, "cfl": 0.9, "coupling_dt_s": 0.0005, "riemann_invariant": "exact"}
+BLOOD = {"density_kg_m3": 1050, "viscosity_Pa_s": 0.0045}
+ZETA = 2
+
+
+class DataError(Exception):
+    pass
+
+
+def fail(msg):
+    raise DataError(msg)
+
+
+def read_csv(path):
+    with open(path, newline="", encoding="utf-8") as f:
+        return list(csv.DictReader(f))
+
+
+def sha256(path):
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        h.update(f.read())
+    return h.hexdigest()
+
+
+def num(row, key, where):
+    try:
+        return float(row[key])
+    except (KeyError, TypeError, ValueError):
+        fail(f"{where}: column '{key}' is missing or not a number ({row.get(key)!r})")
+
+
+# ---------------------------------------------------------------------------------------------
+# Data README sections (carried into metadata, verbatim apart from line joining)
+# ---------------------------------------------------------------------------------------------
+def readme_sections(text):
+    sections, name, lines = {}, None, []
+    for line in text.splitlines():
+        if line.startswith("## "):
+            if name:
+                sections[name] = lines
+            name, lines = line[3:].strip(), []
+        elif name:
+            lines.append(line)
+    if name:
+        sections[name] = lines
+    return sections
+
+
+def bullets(lines):
+    """'- ' items of a markdown list, continuation lines joined; a blank line ends the list."""
+    out, open_ = [], False
+    for line in lines:
+        s = line.strip()
+        if s.startswith("- "):
+            out.append(s[2:])
+            open_ = True
+        elif s and open_:
+            out[-1] += " " + s
+        elif not s and out:
+            open_ = False
+    return out
+
+
+def paragraph(lines):
+    return " ".join(s.strip() for s in lines if s.strip())
+
+
+def file_table(text):
+    rows = {}
+    for line in text.splitlines():
+        if line.startswith("| `"):
+            cells = [c.strip() for c in line.strip().strip("|").split("|")]
+            for f in cells[0].replace("`", "").split(","):
+                rows[f.strip()] = cells[1]
+    return rows
+
+
+# ---------------------------------------------------------------------------------------------
+# Model parts
+# ---------------------------------------------------------------------------------------------
+def build_vessels(rows):
+    vessels = []
+    for r in rows:
+        where = f"vessels.csv id {r.get('id')}"
+        law = r["type"].strip()
+        if law not in ("artery", "vein", "portal"):
+            fail(f"{where}: unknown type '{law}'")
+        vessels.append({
+            "id": r["id"].strip(), "name": r["name"].strip(), "law": law,
+            "length": num(r, "length_cm", where),
+            "radius_in": num(r, "radius_in_cm", where), "radius_out": num(r, "radius_out_cm", where),
+            "wave_speed": num(r, "wave_speed_cm_s", where), "P0": num(r, "P0_mmHg", where),
+            "zeta": ZETA, "_source": r["source"], "_notes": r["notes"],
+        })
+    return vessels
+
+
+def build_junctions(topo):
+    out = []
+    for r in topo:
+        if r["kind"].startswith("1D-1D"):
+            out.append({"id": r["id"], "outlets": [s.strip() for s in r["parents_outlet_ids"].split(";") if s.strip()],
+                        "inlets": [s.strip() for s in r["children_inlet_ids"].split(";") if s.strip()],
+                        "_kind": r["kind"], "_notes": r["notes"]})
+    return out
+
+
+def build_beds(micro, topo):
+    links = {r["id"]: r for r in topo if r["kind"].startswith("0D")}
+    beds = []
+    for r in micro:
+        mid = r["model_id"]
+        where = f"microvasculature.csv {mid}"
+        t = links.get(mid)
+        if t is None:
+            fail(f"{where}: no 0D row in topology.csv")
+        if (t["upstream_artery"], t["downstream_vein"]) != (r["upstream_id"], r["downstream_vein_id"]):
+            fail(f"{where}: upstream/downstream {r['upstream_id']}/{r['downstream_vein_id']} disagree with "
+                 f"topology.csv {t['upstream_artery']}/{t['downstream_vein']}")
+        def dec(key):
+            num(r, key, where)          # checks it is a number
+            return Decimal(r[key].strip())
+        Q = dec("Q_mean_ml_s") * _ML                   # m^3/s
+        P_in = dec("P_in_mmHg") * _MMHG                # Pa
+        R_in = dec("R_in_Pa_s_m3")
+        R = {c: dec(f"R_{c}_Pa_s_m3") for c in ("al", "cp", "vn")}
+        # data README "Conventions": P_al = P_in - Q R_in, P_cp = P_al - Q R_al, P_vn = P_cp - Q R_cp
+        P_al = P_in - Q * R_in
+        P_cp = P_al - Q * R["al"]
+        P_vn = P_cp - Q * R["cp"]
+        P = {"al": P_al, "cp": P_cp, "vn": P_vn}
+        bed = {"id": mid, "name": r["name"], "artery": r["upstream_id"], "vein": r["downstream_vein_id"],
+               "R_in": R_si(R_in)}
+        for c, key in (("al", "arterioles"), ("cp", "capillaries"), ("vn", "venules")):
+            bed[key] = {"R": R_si(R[c]), "L": R_si(dec(f"L_{c}_Pa_s2_m3")),
+                        "C": C_si(dec(f"C_{c}_m3_Pa")), "P_init": float(P[c] / _MMHG)}
+        bed["_target_flow_ml_s"] = num(r, "Q_mean_ml_s", where)
+        bed["_P_in_mmHg"] = num(r, "P_in_mmHg", where)
+        bed["_P_out_mmHg"] = num(r, "P_out_mmHg", where)
+        bed["_P_out_check_mmHg"] = float((P_vn - Q * R["vn"]) / _MMHG)
+        bed["_source"] = r["source"]
+        note = "; ".join(x for x in (t["region_or_organ"], t["notes"]) if x)
+        if note:
+            bed["_notes"] = note
+        beds.append(bed)
+    return beds
+
+
+def si_value(obj, where, unit):
+    if not isinstance(obj, dict) or "value" not in obj:
+        fail(f"heart.json {where}: expected {{'value': ..., 'unit': ...}}")
+    if obj.get("unit") != unit:
+        fail(f"heart.json {where}: unit {obj.get('unit')!r}, expected {unit!r}")
+    return float(obj["value"])
+
+
+def build_heart(H, topo, r_pcp_evidence):
+    aorta = [r["children_inlet_ids"] for r in topo if r["kind"] == "heart coupling" and r["children_inlet_ids"]]
+    cavae = sorted((r["parents_outlet_ids"] for r in topo if r["kind"] == "heart coupling" and r["parents_outlet_ids"]),
+                   key=int)
+    if len(aorta) != 1 or len(cavae) != 2:
+        fail(f"topology.csv heart coupling rows: aorta {aorta}, venae cavae {cavae} (expected 1 and 2)")
+    T = H["timing"]
+    activation = {k: float(T[k]) for k in ("t_ac_s", "tau_acp_s", "t_ar_s", "tau_arp_s", "tau_vcp_s", "tau_vrp_s")}
+    chambers = {}
+    for c in ("ra", "rv", "la", "lv"):
+        h = H["chambers"][c]
+        chambers[c] = {"E_A": R_si(si_value(h["E_A"], f"chambers.{c}.E_A", "Pa/m^3")),
+                       "E_B": R_si(si_value(h["E_B"], f"chambers.{c}.E_B", "Pa/m^3")),
+                       "V0": V_si(float(h["V0_m3"])),
+                       "S_v": R_si(si_value(h["S_v"], f"chambers.{c}.S_v", "Pa s/m^3")),
+                       "V_init": V_si(float(h["V_init_m3_estimated"])),
+                       "_notes": f"activation {h['activation']}; V0 = paper's V_cm,0 = 0 (source q_{c}_0 = "
+                                 f"{V_si(h['V0_source_value_m3']):g} ml); S_v {h['S_v'].get('source', '')}; "
+                                 f"V_init estimated"}
+    valves = {}
+    for key, v in H["valves"].items():
+        if key.startswith("_"):
+            continue
+        name = key.split(" ")[0]
+        valves[name] = {"R": R_si(si_value(v["R"], f"valves.{key}.R", "Pa s/m^3")),
+                        "B": B_si(si_value(v["B"], f"valves.{key}.B", "Pa s^2/m^6")),
+                        "L": R_si(si_value(v["L"], f"valves.{key}.L", "Pa s^2/m^3")), "_notes": key}
+    for name in ("tricuspid", "pulmonary", "mitral", "aortic"):
+        if name not in valves:
+            fail(f"heart.json: valve '{name}' missing")
+    valves = {n: valves[n] for n in ("tricuspid", "pulmonary", "mitral", "aortic")}
+
+    pul = H["pulmonary"]
+    comps = []
+    for c in ("pas", "pat", "par", "pcp", "pvn"):      # pas first: the pulmonary valve feeds it
+        comps.append({"id": c, "C": C_si(si_value(pul[f"C_{c}"], f"pulmonary.C_{c}", "m^3/Pa")),
+                      "P_init": float(pul["P_init_mmHg"][c])})
+    # Links exactly as heart.json pulmonary._topology.
+    link_spec = [("pas", "pat", "pas"), ("pat", "par", "pat"), ("par", "pcp", "par"),
+                 ("pcp", "pvn", "pcp"), ("par", "pvn", "psh"), ("pvn", "la", "pvn")]
+    links = []
+    for frm, to, k in link_spec:
+        link = {"from": frm, "to": to, "R": R_si(si_value(pul[f"R_{k}"], f"pulmonary.R_{k}", "Pa s/m^3"))}
+        notes = [f"R_{k}" + (f", L_{k}" if f"L_{k}" in pul else "") + " of heart.json pulmonary"]
+        if f"L_{k}" in pul:
+            L = si_value(pul[f"L_{k}"], f"pulmonary.L_{k}", "Pa s^2/m^3")
+            if L <= NO_INERTANCE_SENTINEL_SI:
+                notes.append(f"L_{k} = {L:g} Pa s^2/m^3 is the source's 'no inertance' sentinel: resistive link")
+            else:
+                link["L"] = R_si(L)
+        if k == "psh":
+            notes.append("shunt")
+        if k == "pcp":
+            src = si_value(pul["R_pcp_source_value"], "pulmonary.R_pcp_source_value", "Pa s/m^3")
+            notes.append(f"R_pcp = {pul['R_pcp']['value']:g} Pa s/m^3 as in heart.json (CellML source value "
+                         f"{src:g}, already overridden in the data); data README: {r_pcp_evidence}")
+        link["_notes"] = "; ".join(notes)
+        links.append(link)
+    for k in [k for k in pul if k.startswith(("R_", "L_", "C_")) and not k.endswith("_source_value")]:
+        used = {f"C_{c['id']}" for c in comps} | {f"R_{s[2]}" for s in link_spec} | {f"L_{s[2]}" for s in link_spec}
+        if k not in used:
+            fail(f"heart.json pulmonary.{k} is not mapped to the model")
+
+    return {"aorta": aorta[0], "venae_cavae": cavae, "activation": activation, "chambers": chambers,
+            "valves": valves,
+            "pulmonary": {"compartments": comps, "links": links, "_topology": pul["_topology"],
+                          "_notes": pul["_notes"]},
+            "_source": H["_sources"], "_notes": {"chambers": H["chambers"].get("_notes", ""),
+                                                 "valves": H["valves"].get("_notes", ""),
+                                                 "timing": H["timing"].get("_notes", ""),
+                                                 "coupling": H.get("coupling", {})}}
+
+
+def build_probes(vessels):
+    return [{"name": f"{v['id']}_{tag}", "vessel": v["id"], "x_rel": x}
+            for v in vessels for tag, x in (("in", 0.0), ("mid", 0.5), ("out", 1.0))]
+
+
+# ---------------------------------------------------------------------------------------------
+# Layout: a schematic frontal body map, 100 x 200 units, y down, head at the top, the patient's
+# right on the viewer's left (x < 50). Built from rules, not per-vessel drawings:
+#  * every vessel end is a node: a junction, the heart, an artery end feeding a bed ("A<id>")
+#    or a vein end receiving beds ("V<id>"); a vessel's polyline is its inlet node, optional
+#    bend points, its outlet node, so connected vessels meet exactly;
+#  * right-side nodes/bends are given once, the left side is their mirror image (x -> 100 - x);
+#  * limb veins are their companion artery's nodes and bends shifted a few units (medially in
+#    the arms, medially in the legs), run the other way (a vein's inlet is distal);
+#  * trunk: aorta on the midline, venae cavae on the patient's right, portal system in front of
+#    them in the abdomen, circle of Willis as a ring in the head, beds halfway between their
+#    artery's outlet and their vein's inlet.
+# ---------------------------------------------------------------------------------------------
+CANVAS = [100, 200]
+HEART = (52.0, 62.0)
+
+MID_NODES = {
+    # aorta and its trunk branches
+    "J1": (50.5, 53.0), "J2": (54.0, 50.5), "J4": (57.5, 52.5), "J3": (46.0, 48.5),
+    "J13": (51.0, 72.0), "J14": (53.5, 70.5), "J15": (51.0, 76.0), "J16": (51.0, 79.0),
+    "J17": (51.0, 81.0), "J18": (51.0, 96.0),
+    # vertebro-basilar
+    "J25": (50.0, 32.5), "J26": (50.0, 28.5),
+    # abdominal organs (portal system and liver)
+    "A56": (66.0, 72.0), "V60": (65.5, 74.5),          # spleen
+    "A57": (57.5, 66.5), "V62": (59.5, 67.5),          # stomach
+    "A36": (57.5, 91.0), "V59": (55.5, 92.0),          # intestine
+    "A58": (40.5, 69.5), "V64": (41.0, 66.0),          # liver, hepatic-artery side
+    "A63": (41.0, 76.0), "V65": (40.0, 73.0),          # liver, portal side
+    "J33": (53.5, 78.5), "J34": (45.5, 77.0),          # portal confluences
+    "J35": (44.5, 67.0),                               # hepatic veins
+    # venae cavae (patient's right of the aorta)
+    "J40": (48.0, 97.5), "J41": (48.0, 84.0), "J42": (48.0, 82.0), "J43": (48.0, 68.0),
+    "J53": (47.0, 53.5),
+    # cerebral veins (asymmetric in the data: 88 + 89 drain right, 91 left)
+    "V88": (36.5, 8.5), "V91": (63.5, 8.5), "V89": (50.0, 39.5), "J50": (39.0, 37.0),
+}
+
+RIGHT_NODES = {            # left-side twins are mirrored; names of the twins in MIRROR below
+    "J7": (41.0, 48.0), "J6": (44.0, 38.0),
+    "J24": (44.5, 23.5), "J30": (44.5, 20.0), "J32": (47.5, 16.5), "J28": (46.0, 27.0),
+    "A13": (37.0, 30.5), "A24": (33.0, 19.0), "A30": (45.0, 6.0), "A33": (46.5, 32.5),
+    "J9": (24.0, 82.0), "J10": (24.5, 88.5), "A40": (15.0, 106.0), "A42": (20.5, 97.0), "A43": (24.0, 107.0),
+    "J19": (41.0, 116.0), "J20": (41.5, 160.0), "A48": (37.0, 130.0), "A50": (43.5, 193.0), "A51": (39.0, 195.0),
+    "A102": (37.0, 82.5), "V104": (37.0, 85.0),
+    "J48": (38.5, 50.0), "J51": (42.5, 50.5), "V92": (33.5, 29.5),
+}
+MIRROR = {"J7": "J8", "J6": "J5", "J24": "J23", "J30": "J29", "J32": "J31", "J28": "J27",
+          "A13": "A10", "A24": "A23", "A30": "A29", "A33": "A32",
+          "J9": "J11", "J10": "J12", "A40": "A45", "A42": "A47", "A43": "A46",
+          "J19": "J21", "J20": "J22", "A48": "A53", "A50": "A55", "A51": "A54",
+          "A102": "A100", "V104": "V106", "J48": "J49", "J51": "J52", "V92": "V93"}
+
+# Companion-vein nodes: vein node = artery node + offset of the region (right side; mirrored).
+VEIN_OFFSET = {"arm": (1.4, 0.6), "leg": (1.6, 0.0)}
+VEIN_NODES = {"J45": ("J9", "arm"), "J44": ("J10", "arm"), "V78": ("A40", "arm"), "V79": ("A42", "arm"),
+              "V80": ("A43", "arm"),
+              "J38": ("J19", "leg"), "J36": ("J20", "leg"), "V72": ("A48", "leg"), "V66": ("A50", "leg"),
+              "V67": ("A51", "leg")}
+VEIN_MIRROR = {"J45": "J47", "J44": "J46", "V78": "V84", "V79": "V83", "V80": "V82",
+               "J38": "J39", "J36": "J37", "V72": "V73", "V66": "V69", "V67": "V68"}
+
+# Bend points, inlet to outlet (right side and midline; right-side vessels are mirrored to their twin).
+BENDS = {
+    "1": [(52.5, 57.0)], "2": [(52.0, 50.8)], "4": [(56.5, 50.8)], "8": [(58.0, 58.0), (55.0, 66.0)],
+    "14": [(44.0, 42.0), (46.0, 36.0)], "15": [(34.0, 48.5), (29.0, 54.0)],
+    "12": [(43.5, 32.0), (43.5, 27.0)], "30": [(46.5, 11.0)],
+    "40": [(18.0, 86.0)], "42": [(21.5, 91.0)], "43": [(25.0, 92.0)],
+    "48": [(38.0, 119.0)], "49": [(41.0, 140.0)], "50": [(43.0, 164.0)], "51": [(39.5, 164.0)],
+    "56": [(60.0, 70.0)], "58": [(47.0, 71.0)], "36": [(55.5, 79.0)],
+    "59": [(55.0, 84.0)], "60": [(58.0, 78.0)], "62": [(55.0, 73.5)], "65": [(38.5, 70.0)], "99": [(48.5, 65.0)],
+    "106": [(55.0, 83.5)], "98": [(47.5, 59.0)], "97": [(53.0, 52.0)],
+    "88": [(31.0, 13.0), (30.0, 25.0), (33.0, 32.0)], "89": [(47.0, 37.0)], "90": [(41.0, 44.0)],
+    "91": [(69.0, 13.0), (70.0, 25.0), (66.0, 33.0), (61.0, 37.0), (59.0, 44.0)],
+    "92": [(34.5, 40.0), (36.0, 46.0)],
+}
+VESSEL_MIRROR = {"6": "5", "7": "9", "12": "11", "13": "10", "14": "17", "15": "16", "20": "19", "21": "18",
+                 "24": "23", "26": "25", "28": "27", "30": "29", "33": "32", "38": "39", "40": "45", "41": "44",
+                 "42": "47", "43": "46", "48": "53", "49": "52", "50": "55", "51": "54", "102": "100",
+                 "66": "69", "67": "68", "70": "71", "72": "73", "74": "75", "78": "84", "79": "83", "80": "82",
+                 "81": "85", "86": "87", "92": "93", "94": "95"}
+# Limb veins take their companion artery's bends (shifted, reversed). Right side; mirrored.
+COMPANION = {"66": ("50", "leg"), "67": ("51", "leg"), "70": ("49", "leg"), "72": ("48", "leg"),
+             "74": ("38", "leg"), "78": ("40", "arm"), "79": ("42", "arm"), "80": ("43", "arm"),
+             "81": ("41", "arm"), "86": ("15", "arm")}
+
+
+def mirror(p):
+    return (CANVAS[0] - p[0], p[1])
+
+
+def shift(p, d):
+    return (p[0] + d[0], p[1] + d[1])
+
+
+def layout_nodes():
+    nodes = {"H": HEART}
+    nodes.update(MID_NODES)
+    for n, p in RIGHT_NODES.items():
+        nodes[n] = p
+        nodes[MIRROR[n]] = mirror(p)
+    for n, (a, region) in VEIN_NODES.items():
+        nodes[n] = shift(RIGHT_NODES[a], VEIN_OFFSET[region])
+        nodes[VEIN_MIRROR[n]] = mirror(nodes[n])
+    return nodes
+
+
+def vessel_bends():
+    bends = dict(BENDS)
+    for v, (a, region) in COMPANION.items():
+        bends[v] = [shift(p, VEIN_OFFSET[region]) for p in reversed(BENDS.get(a, []))]
+    for r, l in VESSEL_MIRROR.items():
+        if r in bends:
+            bends[l] = [mirror(p) for p in bends[r]]
+    return bends
+
+
+def end_nodes(vessels, junctions, beds, heart):
+    """(vessel id, 'in'|'out') -> node name, from the topology."""
+    ends = {}
+    for j in junctions:
+        for v in j["outlets"]:
+            ends[(v, "out")] = j["id"]
+        for v in j["inlets"]:
+            ends[(v, "in")] = j["id"]
+    for b in beds:
+        ends[(b["artery"], "out")] = f"A{b['artery']}"
+        ends[(b["vein"], "in")] = f"V{b['vein']}"
+    ends[(heart["aorta"], "in")] = "H"
+    for v in heart["venae_cavae"]:
+        ends[(v, "out")] = "H"
+    return ends
+
+
+def rnd(p):
+    return [round(p[0], 2), round(p[1], 2)]
+
+
+def build_layout(vessels, junctions, beds, heart):
+    nodes = layout_nodes()
+    bends = vessel_bends()
+    ends = end_nodes(vessels, junctions, beds, heart)
+    out_v = {}
+    for v in vessels:
+        i = v["id"]
+        a, b = ends.get((i, "in")), ends.get((i, "out"))
+        for n in (a, b):
+            if n not in nodes:
+                fail(f"layout: vessel {i} end node {n!r} has no position")
+        out_v[i] = [rnd(p) for p in [nodes[a]] + bends.get(i, []) + [nodes[b]]]
+    out_b = {}
+    for bed in beds:
+        pa, pv = nodes[f"A{bed['artery']}"], nodes[f"V{bed['vein']}"]
+        out_b[bed["id"]] = rnd(((pa[0] + pv[0]) / 2, (pa[1] + pv[1]) / 2))
+    unused = set(nodes) - set(ends.values())
+    if unused:
+        fail(f"layout: nodes {sorted(unused)} are placed but no vessel end uses them")
+    return {"_notes": "schematic frontal body map, arbitrary units, _canvas = [width, height], y down; "
+                      "patient's right on the viewer's left; polylines run inlet -> outlet",
+            "_canvas": CANVAS, "vessels": out_v, "beds": out_b, "heart": rnd(HEART)}
+
+
+# ---------------------------------------------------------------------------------------------
+# Overrides
+# ---------------------------------------------------------------------------------------------
+def apply_overrides(model):
+    applied = []
+    for path, o in sorted(OVERRIDES.items()):
+        if not o.get("evidence"):
+            fail(f"override {path}: no evidence given")
+        parts = path.split("/")
+        node = model
+        for k in parts[:-1]:
+            if isinstance(node, list):
+                hits = [x for x in node if x.get("id") == k or f"{x.get('from')}->{x.get('to')}" == k]
+                if len(hits) != 1:
+                    fail(f"override {path}: '{k}' not found")
+                node = hits[0]
+            else:
+                if k not in node:
+                    fail(f"override {path}: '{k}' not found")
+                node = node[k]
+        last = parts[-1]
+        if last not in node:
+            fail(f"override {path}: '{last}' not found")
+        applied.append({"path": path, "data_value": node[last], "value": o["value"], "evidence": o["evidence"]})
+        node[last] = o["value"]
+        node["_override_" + last] = o["evidence"]
+    return applied
+
+
+# ---------------------------------------------------------------------------------------------
+# Validation
+# ---------------------------------------------------------------------------------------------
+SHARED_VEIN_INLETS = {"88", "89", "91"}
+
+
+def validate_network(model):
+    vessels, junctions, beds, heart = model["vessels"], model["junctions"], model["beds"], model["heart"]
+    ids = [v["id"] for v in vessels]
+    if len(vessels) != 107 or len(set(ids)) != 107:
+        fail(f"expected 107 distinct vessels, got {len(vessels)} ({len(set(ids))} distinct)")
+    if len(junctions) != 53:
+        fail(f"expected 53 junctions, got {len(junctions)}")
+    if len(beds) != 27 or len({b['id'] for b in beds}) != 27:
+        fail(f"expected 27 distinct beds, got {len(beds)}")
+    law = {v["id"]: v["law"] for v in vessels}
+    for v in vessels:
+        for k in ("length", "radius_in", "radius_out", "wave_speed"):
+            if not v[k] > 0:
+                fail(f"vessel {v['id']}: {k} = {v[k]} must be > 0")
+        if v["length"] < model["numerics"]["dx"] * 10 - 1e-12:
+            fail(f"vessel {v['id']}: length {v['length']} cm holds fewer than 10 cells of dx")
+    users = {}
+
+    def attach(v, end, who):
+        if v not in law:
+            fail(f"{who}: unknown vessel '{v}'")
+        users.setdefault((v, end), []).append(who)
+
+    for j in junctions:
+        n = len(j["outlets"]) + len(j["inlets"])
+        if not 2 <= n <= 4 or not j["outlets"] or not j["inlets"]:
+            fail(f"junction {j['id']}: {n} ends ({j['outlets']} -> {j['inlets']})")
+        for v in j["outlets"]:
+            attach(v, "outlet", f"junction {j['id']}")
+        for v in j["inlets"]:
+            attach(v, "inlet", f"junction {j['id']}")
+    for b in beds:
+        attach(b["artery"], "outlet", f"bed {b['id']}")
+        attach(b["vein"], "inlet", f"bed {b['id']}")
+        if law[b["vein"]] not in ("vein", "portal"):
+            fail(f"bed {b['id']}: drains into {b['vein']}, a {law[b['vein']]}")
+        if law[b["artery"]] != "artery" and not (b["id"] == "LV II" and law[b["artery"]] == "portal"):
+            fail(f"bed {b['id']}: fed by {b['artery']}, a {law[b['artery']]}")
+        for c in ("arterioles", "capillaries", "venules"):
+            if not (b[c]["R"] > 0 and b[c]["C"] > 0 and b[c]["L"] >= 0):
+                fail(f"bed {b['id']} {c}: R, C must be > 0 and L >= 0 ({b[c]})")
+        if not b["arterioles"]["P_init"] > b["capillaries"]["P_init"] > b["venules"]["P_init"] > 0:
+            fail(f"bed {b['id']}: initial pressures not decreasing")
+        # the CSV rounds P to 0.01 mmHg, Q to 1e-3 ml/s and R to 5 digits: allow 0.05 mmHg
+        if abs(b["_P_out_check_mmHg"] - b["_P_out_mmHg"]) > 0.05:
+            fail(f"bed {b['id']}: P_vn - Q R_vn = {b['_P_out_check_mmHg']:.3f} mmHg, data P_out "
+                 f"{b['_P_out_mmHg']} (R_in + R_al + R_cp + R_vn inconsistent with the pressure drop)")
+    attach(heart["aorta"], "inlet", "heart (aortic valve)")
+    for v in heart["venae_cavae"]:
+        attach(v, "outlet", "heart (right atrium)")
+    for v in ids:
+        for end in ("inlet", "outlet"):
+            who = users.get((v, end), [])
+            want = 2 if (end == "inlet" and v in SHARED_VEIN_INLETS) else 1
+            if len(who) != want:
+                fail(f"vessel {v}: its {end} is attached {len(who)} times ({who}), expected {want}")
+    if law[heart["aorta"]] != "artery" or any(law[v] != "vein" for v in heart["venae_cavae"]):
+        fail("heart: aorta must be an artery and the venae cavae veins")
+    comps = [c["id"] for c in heart["pulmonary"]["compartments"]]
+    for lk in heart["pulmonary"]["links"]:
+        if lk["from"] not in comps or (lk["to"] not in comps and lk["to"] != "la"):
+            fail(f"pulmonary link {lk['from']}->{lk['to']}: unknown compartment")
+    if sum(1 for lk in heart["pulmonary"]["links"] if lk["to"] == "la") != 1:
+        fail("pulmonary: exactly one link must empty into 'la'")
+    if len(model["probes"]) != 3 * len(vessels) or len({p["name"] for p in model["probes"]}) != len(model["probes"]):
+        fail("probes: expected 3 uniquely named probes per vessel")
+    k = model["run"]["output_interval_s"] / model["numerics"]["coupling_dt_s"]
+    if abs(k - round(k)) > 1e-9 or round(k) < 1:
+        fail("run.output_interval_s must be a whole multiple of numerics.coupling_dt_s")
+
+
+def validate_layout(model):
+    """Every vessel and bed drawn; ends that meet in the network meet in the drawing."""
+    vessels, junctions, beds, heart = model["vessels"], model["junctions"], model["beds"], model["heart"]
+    ids = [v["id"] for v in vessels]
+    lay = model["layout"]
+    if set(lay["vessels"]) != set(ids) or set(lay["beds"]) != {b["id"] for b in beds}:
+        fail("layout: vessels/beds missing")
+    for j in junctions:
+        pts = {tuple(lay["vessels"][v][-1]) for v in j["outlets"]} | {tuple(lay["vessels"][v][0]) for v in j["inlets"]}
+        if len(pts) != 1:
+            fail(f"layout: ends at junction {j['id']} do not coincide: {sorted(pts)}")
+    hp = tuple(lay["heart"])
+    if tuple(lay["vessels"][heart["aorta"]][0]) != hp or any(tuple(lay["vessels"][v][-1]) != hp
+                                                             for v in heart["venae_cavae"]):
+        fail("layout: heart couplings do not meet at the heart")
+    for b in beds:
+        pa, pv = lay["vessels"][b["artery"]][-1], lay["vessels"][b["vein"]][0]
+        pb = lay["beds"][b["id"]]
+        if any(abs(pb[i] - (pa[i] + pv[i]) / 2) > 0.01 for i in (0, 1)):
+            fail(f"layout: bed {b['id']} at {pb} is not between its artery's outlet {pa} and vein's inlet {pv}")
+    W, Hh = lay["_canvas"]
+    for v, pl in lay["vessels"].items():
+        if len(pl) < 2 or any(not (0 <= x <= W and 0 <= y <= Hh) for x, y in pl):
+            fail(f"layout: vessel {v} polyline {pl} leaves the canvas")
+        if pl[0] == pl[-1]:
+            fail(f"layout: vessel {v} has zero extent")
+
+
+# ---------------------------------------------------------------------------------------------
+# Output: readable, stable JSON (flat objects and short arrays on one line)
+# ---------------------------------------------------------------------------------------------
+def _scalar(x):
+    return not isinstance(x, (dict, list))
+
+
+def _inline(x, one):
+    """One line for short values, for records of scalars (a vessel) and for lists of points."""
+    if _scalar(x) or len(one) <= 110:
+        return True
+    vals = list(x.values()) if isinstance(x, dict) else x
+    if all(_scalar(v) for v in vals):
+        return isinstance(x, dict) or len(one) <= 400
+    return isinstance(x, list) and len(one) <= 400 and all(
+        _scalar(v) or (isinstance(v, list) and all(_scalar(e) for e in v)) for v in vals)
+
+
+def dumps(x, ind=0):
+    one = json.dumps(x, ensure_ascii=False)
+    if _inline(x, one):
+        return one
+    pad, pad1 = " " * ind, " " * (ind + 1)
+    if isinstance(x, dict):
+        items = [f"{pad1}{json.dumps(k, ensure_ascii=False)}: {dumps(v, ind + 1)}" for k, v in x.items()]
+        return "{\n" + ",\n".join(items) + "\n" + pad + "}"
+    items = [pad1 + dumps(v, ind + 1) for v in x]
+    return "[\n" + ",\n".join(items) + "\n" + pad + "]"
+
+
+# ---------------------------------------------------------------------------------------------
+def build(data_dir):
+    paths = {f: os.path.join(data_dir, f) for f in DATA_FILES}
+    for f, p in paths.items():
+        if not os.path.isfile(p):
+            fail(f"data file {p} not found (use --data DIR)")
+    vrows = read_csv(paths["vessels.csv"])
+    topo = read_csv(paths["topology.csv"])
+    micro = read_csv(paths["microvasculature.csv"])
+    with open(paths["heart.json"], encoding="utf-8") as f:
+        H = json.load(f)
+    with open(paths["README.md"], encoding="utf-8") as f:
+        readme = f.read()
+
+    vessels = build_vessels(vrows)
+    junctions = build_junctions(topo)
+    beds = build_beds(micro, topo)
+    sec = readme_sections(readme)
+    ev = [b for b in bullets(sec.get("Sources", [])) if b.startswith("Pulmonary capillary resistance")]
+    if len(ev) != 1:
+        fail("data README: the 'Pulmonary capillary resistance R_pcp' paragraph (evidence for R_pcp) not found")
+    heart = build_heart(H, topo, ev[0])
+    run = dict(RUN, period_s=float(H["cardiac_period_s"]))
+
+    table = file_table(readme)
+    n_src = {}
+    for r in vrows:
+        key = "estimated" if r["source"].startswith("estimated") else r["source"].split(" ")[0]
+        n_src[key] = n_src.get(key, 0) + 1
+    provenance = {
+        "vessels.csv": f"geometry copied ({', '.join(f'{k}: {n}' for k, n in n_src.items() if k != 'estimated')} "
+                       f"rows, with the adjustments in each row's notes), arterial and venous wave speeds computed "
+                       f"(Mynard & Smolich 2015 law; Mueller-Toro law), P0 computed (steady solve); "
+                       f"{n_src.get('estimated', 0)} veins and portal veins estimated",
+        "topology.csv": "connections of paper Tables 1-3 (bed links copied from Tables 2-3); order of venous "
+                        "confluences is anatomical inference",
+        "microvasculature.csv": "all 27 beds estimated (resistances computed from a steady solve at target flows)",
+        "heart.json": "E_A, E_B, valves, timing, pulmonary R/C/L copied from CellML (ADAN-86); V0 = 0 (paper); "
+                      "S_v and initial volumes estimated; R_pcp lowered (evidence in its notes); pulmonary "
+                      "P_init computed (lumped surrogate)",
+        "README.md": "description of the data set and its sources",
+    }
+    metadata = {
+        "generated_by": SCRIPT,
+        "sources": {
+            "data_dir": os.path.relpath(os.path.abspath(data_dir), REPO),
+            "files": {f: {"sha256": sha256(paths[f]), "content": table.get(f, "the data set's description, sources and conventions"), "provenance": provenance[f]}
+                      for f in DATA_FILES},
+            "provenance_kinds": bullets(readme.split("## Sources")[0].split("`source` column):", 1)[-1].splitlines()),
+            "sources": bullets(sec.get("Sources", [])),
+            "conventions": bullets(sec.get("Conventions", [])),
+            "known_gaps": paragraph(sec.get("Known gaps", [])),
+        },
+        "conversions": "1 mmHg = 133.322 Pa, 1 ml = 1e-6 m^3; bed P_init from the data README's Conventions "
+                       "(P_al = P_in - Q R_in, P_cp = P_al - Q R_al, P_vn = P_cp - Q R_cp with Q_mean_ml_s, "
+                       "P_in_mmHg), computed in SI",
+        "interpretations": [
+            f"pulmonary L = {NO_INERTANCE_SENTINEL_SI:g} Pa s^2/m^3 (source's 'no inertance' sentinel, heart.json "
+            f"pulmonary._notes) -> link without L (resistive)",
+        ],
+        "overrides": [],
+    }
+    model = {
+        "hemoloop_model": 1,
+        "name": "whole_body",
+        "description": "Closed-loop whole-body circulation of Liu & Suito: 107 1D vessels (arteries, veins, portal "
+                       "veins), 53 junctions, 27 three-compartment microvascular beds, a four-chamber heart with "
+                       "pulmonary RLC compartments. Generated from ../shared/data; do not edit by hand, edit the "
+                       "data or the script's OVERRIDES and rerun " + SCRIPT + ".",
+        "metadata": metadata,
+        "units": {"length": "cm", "pressure": "mmHg"},
+        "blood": dict(BLOOD),
+        "numerics": dict(NUMERICS),
+        "run": run,
+        "vessels": vessels,
+        "junctions": junctions,
+        "beds": beds,
+        "heart": heart,
+        "probes": build_probes(vessels),
+    }
+    validate_network(model)                 # the data as given
+    model["layout"] = build_layout(vessels, junctions, beds, heart)
+    validate_layout(model)
+    # Overrides last (bed P_init stays the data's steady state), then everything is checked again.
+    metadata["overrides"] = apply_overrides(model)
+    validate_network(model)
+    return model
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--data", default=DEFAULT_DATA, help=f"data directory (default {DEFAULT_DATA})")
+    ap.add_argument("--out", default=DEFAULT_OUT, help=f"output model file (default {DEFAULT_OUT})")
+    a = ap.parse_args(argv)
+    try:
+        model = build(a.data)
+    except DataError as e:
+        print(f"build_whole_body_model: ERROR: {e}", file=sys.stderr)
+        return 1
+    text = dumps(model) + "\n"
+    os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
+    tmp = a.out + ".tmp"
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(text)
+    os.replace(tmp, a.out)
+    n_law = {}
+    for v in model["vessels"]:
+        n_law[v["law"]] = n_law.get(v["law"], 0) + 1
+    print(f"{a.out}: {len(model['vessels'])} vessels ({', '.join(f'{n} {k}' for k, n in sorted(n_law.items()))}), "
+          f"{len(model['junctions'])} junctions, {len(model['beds'])} beds, heart + "
+          f"{len(model['heart']['pulmonary']['compartments'])} pulmonary compartments / "
+          f"{len(model['heart']['pulmonary']['links'])} links, {len(model['probes'])} probes, "
+          f"{len(model['metadata']['overrides'])} overrides; all 214 vessel ends attached (88/89/91 inlets: 2 beds each)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

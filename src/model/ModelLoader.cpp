@@ -372,7 +372,11 @@ std::optional<EndRef> readEndRef(Obj& o, const Model& m, Diagnostics& d) {
 
 void readBoundary(const json& j, std::size_t idx, const Units& u, Model& m, Diagnostics& d) {
   const std::string path = fmt::format("/boundaries/{}", idx);
-  Obj o(j, path, fmt::format("boundary #{}", idx), d);
+  std::string label = fmt::format("boundary #{}", idx);
+  if (j.is_object() && j.contains("vessel") && j.contains("end") && j["end"].is_string())
+    label += fmt::format(" (vessel '{}' {})", j["vessel"].is_string() ? j["vessel"].get<std::string>() : j["vessel"].dump(),
+                         j["end"].get<std::string>());
+  Obj o(j, path, label, d);
   if (!o.ok()) return;
   auto at = readEndRef(o, m, d);
   auto type = o.string("type", true, {"flow", "pressure", "non_reflecting", "windkessel3", "closed"});

@@ -76,10 +76,18 @@ JunctionResult JunctionSolver::solve(const JunctionEnds& e, double tol, int maxI
     if (res <= tol) {
       r.iterations = it;
       r.residual = res;
+      int big = 0;
       for (int i = 0; i < e.n; ++i) {
         const auto& j = e.end[i];
         r.Q[i] = r.A[i] * (j.W - j.s * j.law->gamma(r.A[i], j.wall, j.rho, j.mode));
+        if (std::abs(r.Q[i]) > std::abs(r.Q[big])) big = i;
       }
+      // Close the mass balance exactly: the largest flow absorbs the converged residual (at most
+      // tol·A·c, far below the flows' accuracy), so no blood is created or lost at junctions.
+      double others = 0;
+      for (int i = 0; i < e.n; ++i)
+        if (i != big) others += e.end[i].s * r.Q[i];
+      r.Q[big] = -others / e.end[big].s;
       return r;
     }
     const Vec dA = J.partialPivLu().solve(-F);

@@ -36,9 +36,13 @@ void RlcBed::advance(double dt, double Qin, double Pout) {
     return r;
   };
   const State k1 = rate(s_, Qin, Pout);
-  const State k2 = rate(axpy(s_, 0.5 * dt, k1), Qin, Pout);
-  const State k3 = rate(axpy(s_, 0.5 * dt, k2), Qin, Pout);
-  const State k4 = rate(axpy(s_, dt, k3), Qin, Pout);
+  const State s2 = axpy(s_, 0.5 * dt, k1);
+  const State k2 = rate(s2, Qin, Pout);
+  const State s3 = axpy(s_, 0.5 * dt, k2);
+  const State k3 = rate(s3, Qin, Pout);
+  const State s4 = axpy(s_, dt, k3);
+  const State k4 = rate(s4, Qin, Pout);
+  lastOutVolume_ = dt / 6.0 * (flow(s_, 2, Pout) + 2 * flow(s2, 2, Pout) + 2 * flow(s3, 2, Pout) + flow(s4, 2, Pout));
   for (int k = 0; k < 3; ++k) {
     s_.P[k] += dt / 6.0 * (k1.P[k] + 2 * k2.P[k] + 2 * k3.P[k] + k4.P[k]);
     s_.Q[k] += dt / 6.0 * (k1.Q[k] + 2 * k2.Q[k] + 2 * k3.Q[k] + k4.Q[k]);

@@ -36,6 +36,9 @@ class RlcBed {
   /// Flow into the vein, Q_vn (algebraic if L_vn = 0, with the last Pout).
   double outflow() const { return flow(s_, 2, lastPout_); }
   double volume() const { return c_[0].C * s_.P[0] + c_[1].C * s_.P[1] + c_[2].C * s_.P[2]; }
+  /// Volume that left through the venules over the last advance, as RK4 weighted it [m³]:
+  /// volume() changed by exactly Qin·dt minus this.
+  double lastOutflowVolume() const { return lastOutVolume_; }
   const State& state() const { return s_; }
   void setState(const State& s) { s_ = s; }
   const std::array<RlcCompartment, 3>& compartments() const { return c_; }
@@ -48,6 +51,7 @@ class RlcBed {
   double Rin_;
   State s_;
   double lastPout_;
+  double lastOutVolume_ = 0;
 };
 
 }  // namespace hemoloop::solvers

@@ -81,6 +81,20 @@ int Vessel::fastestNode() const {
   return best;
 }
 
+double Vessel::invariantSource(int i, double sign) const {
+  const Wall& w = wall_[i];
+  const double Ai = A[i], u = Q[i] / Ai;
+  double s = -friction_(Ai, Q[i], w.A0) / Ai;
+  if (!tapered_) return s;
+  // ∂P/∂x|_A = K' ψ(a) − K a ψ'(a) A0'/A0;  ∂Γ/∂x|_A = (K'/2K) Γ − A Γ'(A) A0'/A0 (Γ ∝ √K·G(a)).
+  const double a = Ai / w.A0;
+  const double dPdx = dK_[i] * law_.psi(a) - w.K * law_.apsiPrime(a) * dA0_[i] / w.A0;
+  const double g = law_.gamma(Ai, w, rho_, mode_);
+  const double dGdx = 0.5 * dK_[i] / w.K * g - Ai * law_.dGammadA(Ai, w, rho_, mode_) * dA0_[i] / w.A0;
+  const double lambda = u + sign * waveSpeed(i);
+  return s - dPdx / rho_ + sign * lambda * dGdx;
+}
+
 void Vessel::computeOutgoingInvariants(double dt) {
   // Inlet: backward characteristic λ_b = u − c < 0 reaches x = 0 from x = −λ_b Δt.
   {
@@ -88,7 +102,9 @@ void Vessel::computeOutgoingInvariants(double dt) {
     const double th = std::clamp(-(u0 - waveSpeed(0)) * dt / dx_, 0.0, 1.0);
     const double w0 = u0 - gamma(0, A[0]);
     const double w1 = Q[1] / A[1] - gamma(1, A[1]);
-    wIn_ = (1 - th) * w0 + th * w1;
+    const double s0 = invariantSource(0, -1.0), s1 = invariantSource(1, -1.0);
+    const double sFoot = (1 - th) * s0 + th * s1;
+    wIn_ = (1 - th) * w0 + th * w1 + 0.5 * dt * (sFoot + s0);
   }
   // Outlet: forward characteristic λ_f = u + c > 0 reaches x = L from x = L − λ_f Δt.
   {
@@ -97,7 +113,9 @@ void Vessel::computeOutgoingInvariants(double dt) {
     const double th = std::clamp((uN + waveSpeed(N)) * dt / dx_, 0.0, 1.0);
     const double wN = uN + gamma(N, A[N]);
     const double wM = Q[N - 1] / A[N - 1] + gamma(N - 1, A[N - 1]);
-    wOut_ = (1 - th) * wN + th * wM;
+    const double sN = invariantSource(N, 1.0), sM = invariantSource(N - 1, 1.0);
+    const double sFoot = (1 - th) * sN + th * sM;
+    wOut_ = (1 - th) * wN + th * wM + 0.5 * dt * (sFoot + sN);
   }
 }
 

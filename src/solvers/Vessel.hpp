@@ -56,7 +56,10 @@ class Vessel {
   int fastestNode() const;
 
   /// Outgoing invariants at the feet of the end characteristics (eq. 24), from the state at tⁿ:
-  /// inlet W_b = u − Γ at x = −λ_b Δt, outlet W_f = u + Γ at x = L − λ_f Δt.
+  /// inlet W_b = u − Γ at x = −λ_b Δt, outlet W_f = u + Γ at x = L − λ_f Δt, each carried to
+  /// the end with its source along the characteristic (trapezoid rule), which eq. 24 omits:
+  ///   dW_{f,b}/dt = −f/A − (1/ρ) ∂P/∂x|_A ± λ_{f,b} ∂Γ/∂x|_A.
+  /// Without it a viscous or tapered vessel's end is off its steady state by O(Δx).
   void computeOutgoingInvariants(double dt);
   double outgoingInvariant(End e) const { return e == End::Inlet ? wIn_ : wOut_; }
 
@@ -81,6 +84,8 @@ class Vessel {
   int firstBadNode() const;
 
  private:
+  /// Source of the invariant W = u + sign·Γ along its characteristic, at node i.
+  double invariantSource(int i, double sign) const;
   double flux(double Ai, double Qi, const Wall& w) const {
     return Qi * Qi / Ai + law_.fluxTerm(Ai, w, rho_);
   }

@@ -14,6 +14,7 @@ Usage: python3 scripts/build_whole_body_model.py [--data DIR] [--out FILE]
 """
 
 import argparse
+import math
 import csv
 import hashlib
 import json
@@ -720,7 +721,96 @@ def build(data_dir):
     # Overrides last (bed P_init stays the data's steady state), then everything is checked again.
     metadata["overrides"] = apply_overrides(model)
     validate_network(model)
+    flows = steady_flows(model)
+    for v in model["vessels"]:
+        v["initial_flow"] = flows[v["id"]]
+    metadata["initial_state"] = (
+        "A = A0 (P = P0, the steady mean pressure), Q = initial_flow: the mean flow of a steady Poiseuille "
+        f"solve of this model (aortic root at vessel 1's P0, right atrium at {STEADY_P_RA_MMHG} mmHg); beds at "
+        "their P_init, chambers at V_init, lungs at P_init. See steady_flows() in " + SCRIPT + ".")
     return model
+
+
+# ---------------------------------------------------------------------------------------------
+# Initial state: steady Poiseuille flows
+# ---------------------------------------------------------------------------------------------
+# The paper starts from Q = 0 everywhere. With the beds and chambers started at their steady
+# pressures (data README, Conventions) that start is far from equilibrium: the right atrium pushes
+# ~90 ml/s back up the venae cavae in the first 20 ms and the wave collapses the small cerebral
+# veins (88/89) within the first beat. So every vessel starts with the mean flow of a steady
+# Poiseuille solve of this very model (vessel resistances 8 mu L / (pi r^4) integrated over the
+# taper, bed resistances R_in + R_al + R_cp + R_vn, aortic root at vessel 1's P0, right atrium at
+# STEADY_P_RA_MMHG, as ../shared/data/tools/steady_network.py does). The periodic state does not
+# depend on the start; only the transient does.
+STEADY_P_RA_MMHG = 4.0
+
+
+def steady_flows(model):
+    mu = model["blood"]["viscosity_Pa_s"]
+    vessels, junctions, beds, heart = model["vessels"], model["junctions"], model["beds"], model["heart"]
+    parent = {}
+
+    def find(x):
+        while parent.setdefault(x, x) != x:
+            x = parent[x]
+        return x
+
+    for j in junctions:
+        ends = [(v, "out") for v in j["outlets"]] + [(v, "in") for v in j["inlets"]]
+        for e in ends[1:]:
+            parent[find(ends[0])] = find(e)
+    for b in beds:  # several beds may share a vein inlet: that is one node
+        find((b["vein"], "in"))
+
+    def vres(v):  # cm units -> SI
+        L, r1, r2 = v["length"] / 100, v["radius_in"] / 100, v["radius_out"] / 100
+        integ = L / r1 ** 4 if abs(r2 - r1) < 1e-12 else L / (3 * (r2 - r1)) * (1 / r1 ** 3 - 1 / r2 ** 3)
+        return 8 * mu / math.pi * integ
+
+    mmhg_s_ml = 133.322 / 1e-6
+    edges = [(find((v["id"], "in")), find((v["id"], "out")), vres(v), v["id"]) for v in vessels]
+    for b in beds:
+        R = (b.get("R_in", 0) + sum(b[c]["R"] for c in ("arterioles", "capillaries", "venules"))) * mmhg_s_ml
+        edges.append((find((b["artery"], "out")), find((b["vein"], "in")), R, None))
+    by_id = {v["id"]: v for v in vessels}
+    fixed = {find((heart["aorta"], "in")): by_id[heart["aorta"]]["P0"] * 133.322}
+    for vc in heart["venae_cavae"]:
+        fixed[find((vc, "out"))] = STEADY_P_RA_MMHG * 133.322
+    nodes = sorted({e[0] for e in edges} | {e[1] for e in edges}, key=str)
+    free = [n for n in nodes if n not in fixed]
+    idx = {n: k for k, n in enumerate(free)}
+    N = len(free)
+    A = [[0.0] * N for _ in range(N)]
+    rhs = [0.0] * N
+    for (u, w, R, _) in edges:
+        g = 1.0 / R
+        for (x, y) in ((u, w), (w, u)):
+            if x in idx:
+                A[idx[x]][idx[x]] += g
+                if y in idx:
+                    A[idx[x]][idx[y]] -= g
+                else:
+                    rhs[idx[x]] += g * fixed[y]
+    for c in range(N):  # Gaussian elimination, partial pivoting
+        p = max(range(c, N), key=lambda r: abs(A[r][c]))
+        A[c], A[p], rhs[c], rhs[p] = A[p], A[c], rhs[p], rhs[c]
+        for r in range(c + 1, N):
+            f = A[r][c] / A[c][c]
+            if f:
+                row, rc = A[r], A[c]
+                for k in range(c, N):
+                    row[k] -= f * rc[k]
+                rhs[r] -= f * rhs[c]
+    x = [0.0] * N
+    for r in range(N - 1, -1, -1):
+        x[r] = (rhs[r] - sum(A[r][k] * x[k] for k in range(r + 1, N))) / A[r][r]
+    P = dict(fixed)
+    P.update({n: x[idx[n]] for n in free})
+    flows = {}
+    for (u, w, R, vid) in edges:
+        if vid is not None:
+            flows[vid] = (P[u] - P[w]) / R * 1e6  # ml/s
+    return flows
 
 
 def main(argv=None):

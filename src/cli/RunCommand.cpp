@@ -98,7 +98,7 @@ int runCommand(const RunOptions& opt) {
                                m.run.duration, opt.out);
     coupling::RunReport rep;
     std::string failure;
-    const bool periodic = m.run.period.has_value();
+    const bool periodic = m.run.period.has_value() && !opt.duration;  // --duration: a fixed-length run
     try {
       if (periodic) {
         const int maxCycles = m.run.cycles.value_or(30);

@@ -4,6 +4,8 @@
 
 #include "cli/CompareCommand.hpp"
 #include "cli/RunCommand.hpp"
+#include "model/ModelLoader.hpp"
+#include "model/OpenBFImporter.hpp"
 
 int main(int argc, char** argv) {
   using hemoloop::cli::RunOptions;
@@ -22,7 +24,7 @@ int main(int argc, char** argv) {
   RunOptions ro;
   auto* run = app.add_subcommand("run", "Run a model and write DIR/probes.csv and DIR/summary.json.\n"
                                         "probes.csv is long form: probe,t_s,P_Pa,Q_m3_s,A_m2 (SI units).");
-  run->add_option("model", ro.model, "Model file (.json). Default: the built-in whole-body model.")
+  run->add_option("model", ro.model, "Model file (.json, or an openBF .yaml/.yml, imported on the fly). Default: the built-in whole-body model.")
       ->check(CLI::ExistingFile);
   run->add_option("-o,--out", ro.out, "Output directory, created if missing.")->capture_default_str();
   run->add_option("-j,--threads", ro.threads, "Worker threads (0 = all cores). Results do not depend on it.")
@@ -31,7 +33,7 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   run->add_option("--cfl", ro.cfl, "Override the Courant number of the automatic step (0 < cfl <= 1).")
       ->check(CLI::Range(1e-6, 1.0));
-  run->add_option("--duration", ro.duration, "Override the simulated time [s] of a fixed-length run.")
+  run->add_option("--duration", ro.duration, "Run for this simulated time [s] instead of cycles to convergence (fixed-length run).")
       ->check(CLI::PositiveNumber);
   run->add_flag("-q,--quiet", ro.quiet, "No progress line on stderr.");
 
@@ -46,6 +48,17 @@ int main(int argc, char** argv) {
   cmp->add_option("-p,--probe", co.probe, "probe name in probes.csv")->required();
   cmp->add_option("--shift", co.shift, "compare sim(t) with ref(t + shift) [s] (e.g. 0.055 for the 3D carotid)");
 
+  std::string bfYaml;
+  bool bfV2 = false;
+  auto* bf = app.add_subcommand("import-openbf",
+                                "Convert an openBF YAML model (and its inlet table) to a hemoloop JSON model on stdout:\n"
+                                "  hemoloop import-openbf model.yaml > model.json\n"
+                                "Unsupported openBF features are refused with the file, vessel and key (exit 1).");
+  bf->add_option("yaml", bfYaml, "openBF YAML model file")->required()->check(CLI::ExistingFile);
+  bf->add_flag("--openbf-v2", bfV2, "The model as openBF v2 actually ran it (its taper scaled by dx, so almost none; "
+                                   "Windkessels starting at 0), to reproduce its results. Default: as documented "
+                                   "(Rp -> Rd linear taper).");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -53,5 +66,15 @@ int main(int argc, char** argv) {
   }
   if (run->parsed()) return hemoloop::cli::runCommand(ro);
   if (cmp->parsed()) return hemoloop::cli::compareCommand(co);
+  if (bf->parsed()) {
+    hemoloop::model::OpenBFImportOptions opt;
+    opt.openbfV2 = bfV2;
+    try {
+      std::cout << hemoloop::model::importOpenBF(bfYaml, opt).dump(1) << "\n";
+    } catch (const std::exception& e) {
+      std::cerr << e.what() << "\n";
+      return 1;
+    }
+  }
   return 0;
 }

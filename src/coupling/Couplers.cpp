@@ -45,8 +45,7 @@ BedCoupler::BedCoupler(const model::BedSpec& spec) : spec_(spec), bed_(makeBed(s
 
 void BedCoupler::advance(double, double dt, const std::vector<Vessel>& v) {
   const auto& a = v[spec_.artery];
-  const auto& w = v[spec_.vein];
-  bed_.advance(dt, a.Q[a.endNode(model::End::Outlet)], w.pressure(w.endNode(model::End::Inlet)));
+  bed_.advanceCompartments(dt, a.Q[a.endNode(model::End::Outlet)]);
 }
 
 void BedCoupler::solve(double, double, std::vector<Vessel>& v) {
@@ -68,20 +67,51 @@ void BedCoupler::setState(const std::vector<double>& x) {
   bed_.setState(s);
 }
 
-void BedDrainCoupler::solve(double, double, std::vector<Vessel>& v) {
-  double q = 0;
-  for (const auto* b : beds_) q += b->bed().outflow();
+void BedDrainCoupler::solve(double, double dt, std::vector<Vessel>& v) {
+  // Σ_b G_b (Ps_b − P) = Q at the vein inlet: one resistance end with R = 1/ΣG and
+  // Pc = ΣG_b Ps_b / ΣG, solved implicitly with the venule branches.
+  double G = 0, GPs = 0;
+  for (auto* b : beds_) {
+    const auto c = b->bed().venuleCoupling(dt);
+    G += c.G, GPs += c.G * c.Ps;
+  }
   auto& w = v[vein_];
   const model::End e = model::End::Inlet;
   const solvers::OutgoingRelation rel(w.law(), w.endWall(e), w.rho(), w.invariantMode(), w.outgoingInvariant(e), -1.0);
-  const auto s = solvers::solveFlowEnd(rel, q, w.A[w.endNode(e)]);
+  const auto s = solvers::solveResistanceEnd(rel, 1.0 / G, GPs / G, w.A[w.endNode(e)]);
   w.setEnd(e, s.A, s.Q);
+  const double P = w.pressure(w.endNode(e));
+  for (auto* b : beds_) b->mutableBed().setVenuleOutflowPressure(dt, P);
 }
 
 std::string BedDrainCoupler::describe() const {
   std::string ids;
   for (const auto* b : beds_) ids += (ids.empty() ? "" : ", ") + b->spec().id;
   return "vein inlet fed by bed(s) " + ids;
+}
+
+void HeartCoupler::advance(double t, double dt, const std::vector<Vessel>& v) {
+  const auto& ao = v[spec_.aorta];
+  double qvc = 0;
+  for (int k : spec_.venaeCavae) qvc += v[k].Q[v[k].endNode(model::End::Outlet)];
+  heart_.advance(t, dt, ao.pressure(ao.endNode(model::End::Inlet)), qvc);
+}
+
+void HeartCoupler::solve(double, double, std::vector<Vessel>& v) {
+  {
+    auto& ao = v[spec_.aorta];
+    const model::End e = model::End::Inlet;
+    const solvers::OutgoingRelation rel(ao.law(), ao.endWall(e), ao.rho(), ao.invariantMode(), ao.outgoingInvariant(e), -1.0);
+    const auto s = solvers::solveFlowEnd(rel, heart_.aorticFlow(), ao.A[ao.endNode(e)]);
+    ao.setEnd(e, s.A, s.Q);
+  }
+  for (int k : spec_.venaeCavae) {
+    auto& vc = v[k];
+    const model::End e = model::End::Outlet;
+    const solvers::OutgoingRelation rel(vc.law(), vc.endWall(e), vc.rho(), vc.invariantMode(), vc.outgoingInvariant(e), 1.0);
+    const auto s = solvers::solvePressureEnd(rel, heart_.rightAtrialPressure());
+    vc.setEnd(e, s.A, s.Q);
+  }
 }
 
 }  // namespace hemoloop::coupling

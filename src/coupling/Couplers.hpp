@@ -11,6 +11,7 @@
 
 #include "model/Model.hpp"
 #include "solvers/BoundaryConditions.hpp"
+#include "solvers/Heart.hpp"
 #include "solvers/JunctionSolver.hpp"
 #include "solvers/RlcBed.hpp"
 #include "solvers/Vessel.hpp"
@@ -77,6 +78,8 @@ class BedCoupler final : public Coupler {
   void setState(const std::vector<double>& s) override;
   std::string describe() const override { return "bed '" + spec_.id + "'"; }
   const solvers::RlcBed& bed() const { return bed_; }
+  /// For the drain of its vein, which sets the venule flow (a field the bed's own solve never reads).
+  solvers::RlcBed& mutableBed() { return bed_; }
   const model::BedSpec& spec() const { return spec_; }
 
  private:
@@ -87,13 +90,31 @@ class BedCoupler final : public Coupler {
 /// The inlet of a vein fed by one or more beds: Q = Σ Q_vn.
 class BedDrainCoupler final : public Coupler {
  public:
-  BedDrainCoupler(int vein, std::vector<const BedCoupler*> beds) : vein_(vein), beds_(std::move(beds)) {}
+  BedDrainCoupler(int vein, std::vector<BedCoupler*> beds) : vein_(vein), beds_(std::move(beds)) {}
   void solve(double tNew, double dt, std::vector<Vessel>& v) override;
   std::string describe() const override;
 
  private:
   int vein_;
-  std::vector<const BedCoupler*> beds_;
+  std::vector<BedCoupler*> beds_;
+};
+
+/// The heart: feeds the aorta's inlet (Q = Q_av) and takes the venae cavae's outlets
+/// (P = P_ra); sees the aortic root pressure and the caval outflow of the step's start.
+class HeartCoupler final : public Coupler {
+ public:
+  HeartCoupler(const model::HeartSpec& spec, double period) : spec_(spec), heart_(spec, period) {}
+  void advance(double t, double dt, const std::vector<Vessel>& v) override;
+  void solve(double tNew, double dt, std::vector<Vessel>& v) override;
+  double volume() const override { return heart_.volume(); }
+  std::vector<double> state() const override { return heart_.state(); }
+  void setState(const std::vector<double>& s) override { heart_.setState(s); }
+  std::string describe() const override { return "heart"; }
+  const solvers::Heart& heart() const { return heart_; }
+
+ private:
+  model::HeartSpec spec_;
+  solvers::Heart heart_;
 };
 
 }  // namespace hemoloop::coupling

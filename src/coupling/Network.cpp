@@ -19,7 +19,7 @@ Network::Network(const model::Model& m) {
     junctions_.push_back(c.get());
     couplers_.push_back(std::move(c));
   }
-  std::map<int, std::vector<const BedCoupler*>> drains;
+  std::map<int, std::vector<BedCoupler*>> drains;
   for (const auto& b : m.beds) {
     auto c = std::make_unique<BedCoupler>(b);
     beds_.push_back(c.get());
@@ -27,6 +27,11 @@ Network::Network(const model::Model& m) {
     couplers_.push_back(std::move(c));
   }
   for (auto& [vein, beds] : drains) couplers_.push_back(std::make_unique<BedDrainCoupler>(vein, beds));
+  if (m.heart) {
+    auto c = std::make_unique<HeartCoupler>(*m.heart, m.run.period.value_or(1.0));
+    heart_ = c.get();
+    couplers_.push_back(std::move(c));
+  }
 }
 
 template <class F>

@@ -55,6 +55,8 @@ class Network {
   /// The bed couplers, in model order (for results).
   const std::vector<const BedCoupler*>& beds() const { return beds_; }
   const std::vector<const JunctionCoupler*>& junctions() const { return junctions_; }
+  /// The heart, or nullptr for an open network.
+  const HeartCoupler* heart() const { return heart_; }
 
  private:
   template <class F>
@@ -66,6 +68,7 @@ class Network {
   std::vector<std::unique_ptr<Coupler>> couplers_;
   std::vector<const BedCoupler*> beds_;
   std::vector<const JunctionCoupler*> junctions_;
+  const HeartCoupler* heart_ = nullptr;
   double t_ = 0.0;
 };
 

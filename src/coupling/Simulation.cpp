@@ -57,7 +57,7 @@ void Simulation::sampleConvergenceNodes(analysis::CycleSignals& into) const {
     const auto& st = b->bed().state();
     for (int c = 0; c < 3; ++c) {
       into.P[k].push_back(st.P[c]);
-      into.Q[k].push_back(b->bed().flow(st, c, st.P[2]));
+      into.Q[k].push_back(b->bed().flow(st, c));
       ++k;
     }
   }

@@ -75,6 +75,32 @@ struct BedSpec {
   std::array<Compartment, 3> c;  ///< arterioles, capillaries, venules
 };
 
+/// Four-chamber elastance heart with valves and the pulmonary circulation (DESIGN.md §6).
+struct HeartSpec {
+  int aorta = -1;                 ///< vessel whose inlet the aortic valve feeds
+  std::vector<int> venaeCavae;    ///< vessels whose outlets drain into the right atrium
+  // Activation (eq. 16–17) [s].
+  double tAc = 0, tauAcp = 0, tAr = 0, tauArp = 0, tauVcp = 0, tauVrp = 0;
+  struct Chamber {
+    double EA = 0, EB = 0, V0 = 0, Sv = 0, Vinit = 0;  ///< [Pa/m³, Pa/m³, m³, Pa·s/m³, m³]
+  };
+  std::array<Chamber, 4> chambers;  ///< ra, rv, la, lv
+  struct Valve {
+    double R = 0, B = 0, L = 0;  ///< [Pa·s/m³, Pa·s²/m⁶, Pa·s²/m³]
+  };
+  std::array<Valve, 4> valves;  ///< tricuspid, pulmonary, mitral, aortic
+  struct Compartment {
+    std::string id;
+    double C = 0, Pinit = 0;  ///< [m³/Pa, Pa]
+  };
+  struct Link {
+    int from = -1, to = -1;  ///< compartment indices; to = −1 means the left atrium
+    double R = 0, L = 0;
+  };
+  std::vector<Compartment> compartments;  ///< the pulmonary valve feeds compartments[0]
+  std::vector<Link> links;
+};
+
 struct ProbeSpec {
   std::string name;
   int vessel = -1;
@@ -109,6 +135,7 @@ struct Model {
   std::vector<BoundarySpec> boundaries;
   std::vector<JunctionSpec> junctions;
   std::vector<BedSpec> beds;
+  std::optional<HeartSpec> heart;
   std::vector<ProbeSpec> probes;
   nlohmann::json layout;    ///< schematic 2D coordinates for drawing (not used by the solver)
   nlohmann::json metadata;  ///< free-form (sources, notes), carried into the summary

@@ -10,6 +10,8 @@
 
 #include <fmt/format.h>
 
+#include "model/OpenBFImporter.hpp"
+
 
 namespace hemoloop::model {
 
@@ -523,6 +525,144 @@ void readBed(const json& j, std::size_t idx, const Units& u, Model& m, Diagnosti
   m.beds.push_back(std::move(b));
 }
 
+void readHeart(const json& j, const Units& u, Model& m, Diagnostics& d) {
+  Obj o(j, "/heart", "heart", d);
+  if (!o.ok()) return;
+  HeartSpec h;
+  bool good = true;
+  auto vesselRef = [&](const std::string& id, const std::string& path) {
+    const int vi = m.vesselIndex(id);
+    if (vi < 0 && !d.brokenVessels.count(id)) d.error(path, fmt::format("heart: unknown vessel id '{}'", id));
+    if (vi < 0) good = false;
+    return vi;
+  };
+  if (auto a = o.string("aorta", true)) h.aorta = vesselRef(*a, "/heart/aorta");
+  else good = false;
+  if (const json* vc = o.array("venae_cavae", true)) {
+    for (std::size_t k = 0; k < vc->size(); ++k) {
+      const json& e = (*vc)[k];
+      if (!e.is_string()) {
+        d.error(fmt::format("/heart/venae_cavae/{}", k), "heart: vessel ids must be strings");
+        good = false;
+        continue;
+      }
+      h.venaeCavae.push_back(vesselRef(e.get<std::string>(), fmt::format("/heart/venae_cavae/{}", k)));
+    }
+    if (vc->empty()) d.error("/heart/venae_cavae", "heart: at least one vena cava must drain into the right atrium"), good = false;
+  } else good = false;
+  const std::string E = u.pressureName + "/" + u.lengthName + "^3", R = u.pressureName + "*s/" + u.lengthName + "^3",
+                    L = u.pressureName + "*s^2/" + u.lengthName + "^3", B = u.pressureName + "*s^2/" + u.lengthName + "^6",
+                    C = u.lengthName + "^3/" + u.pressureName, V = u.lengthName + "^3";
+  if (const json* a = o.object("activation", true)) {
+    Obj ao(*a, "/heart/activation", "heart activation", d);
+    auto get = [&](const char* k, double& into) {
+      if (auto x = ao.number(k, true, Range::nonNegative())) into = *x;
+      else good = false;
+    };
+    get("t_ac_s", h.tAc), get("tau_acp_s", h.tauAcp), get("t_ar_s", h.tAr), get("tau_arp_s", h.tauArp);
+    get("tau_vcp_s", h.tauVcp), get("tau_vrp_s", h.tauVrp);
+    ao.finish();
+  } else good = false;
+  const char* chamberNames[4] = {"ra", "rv", "la", "lv"};
+  if (const json* cs = o.object("chambers", true)) {
+    Obj co(*cs, "/heart/chambers", "heart chambers", d);
+    for (int c = 0; c < 4; ++c) {
+      const json* cj = co.object(chamberNames[c], true);
+      if (!cj) { good = false; continue; }
+      Obj ch(*cj, std::string("/heart/chambers/") + chamberNames[c], std::string("heart chamber ") + chamberNames[c], d);
+      auto ea = ch.number("E_A", true, Range::nonNegative(), u.elastance(), E.c_str());
+      auto eb = ch.number("E_B", true, Range::positive(), u.elastance(), E.c_str());
+      auto v0 = ch.number("V0", false, Range::nonNegative(), u.volume(), V.c_str());
+      auto sv = ch.number("S_v", false, Range::nonNegative(), u.resistance(), R.c_str());
+      auto vi = ch.number("V_init", true, Range::positive(), u.volume(), V.c_str());
+      ch.finish();
+      if (!ea || !eb || !vi) { good = false; continue; }
+      h.chambers[c] = {*ea, *eb, v0.value_or(0.0), sv.value_or(0.0), *vi};
+    }
+    co.finish();
+  } else good = false;
+  const char* valveNames[4] = {"tricuspid", "pulmonary", "mitral", "aortic"};
+  if (const json* vs = o.object("valves", true)) {
+    Obj vo(*vs, "/heart/valves", "heart valves", d);
+    for (int v = 0; v < 4; ++v) {
+      const json* vj = vo.object(valveNames[v], true);
+      if (!vj) { good = false; continue; }
+      Obj va(*vj, std::string("/heart/valves/") + valveNames[v], std::string(valveNames[v]) + " valve", d);
+      auto r = va.number("R", true, Range::nonNegative(), u.resistance(), R.c_str());
+      auto b = va.number("B", false, Range::nonNegative(), u.pressure / (u.flow() * u.flow()), B.c_str());
+      auto l = va.number("L", true, Range::positive(), u.inertance(), L.c_str());
+      va.finish();
+      if (!r || !l) { good = false; continue; }
+      h.valves[v] = {*r, b.value_or(0.0), *l};
+    }
+    vo.finish();
+  } else good = false;
+  if (const json* pj = o.object("pulmonary", true)) {
+    Obj po(*pj, "/heart/pulmonary", "pulmonary circulation", d);
+    if (const json* cs = po.array("compartments", true)) {
+      for (std::size_t k = 0; k < cs->size(); ++k) {
+        Obj co((*cs)[k], fmt::format("/heart/pulmonary/compartments/{}", k), fmt::format("pulmonary compartment #{}", k), d);
+        auto id = co.string("id", true);
+        auto c = co.number("C", true, Range::positive(), u.compliance(), C.c_str());
+        auto p = co.number("P_init", false, Range::any(), u.pressure, u.pressureName.c_str());
+        co.finish();
+        if (!id || !c) { good = false; continue; }
+        h.compartments.push_back({*id, *c, p.value_or(0.0)});
+      }
+      if (cs->empty()) d.error("/heart/pulmonary/compartments", "pulmonary circulation: needs at least one compartment"), good = false;
+    } else good = false;
+    auto compIndex = [&](const std::string& id) {
+      for (std::size_t k = 0; k < h.compartments.size(); ++k)
+        if (h.compartments[k].id == id) return static_cast<int>(k);
+      return -2;
+    };
+    bool toLA = false;
+    if (const json* ls = po.array("links", true)) {
+      for (std::size_t k = 0; k < ls->size(); ++k) {
+        const std::string path = fmt::format("/heart/pulmonary/links/{}", k);
+        Obj lo((*ls)[k], path, fmt::format("pulmonary link #{}", k), d);
+        auto from = lo.string("from", true);
+        auto to = lo.string("to", true);
+        auto r = lo.number("R", true, Range::positive(), u.resistance(), R.c_str());
+        auto l = lo.number("L", false, Range::nonNegative(), u.inertance(), L.c_str());
+        lo.finish();
+        if (!from || !to || !r) { good = false; continue; }
+        model::HeartSpec::Link link{compIndex(*from), *to == "la" ? -1 : compIndex(*to), *r, l.value_or(0.0)};
+        if (link.from < 0) d.error(path + "/from", fmt::format("pulmonary link #{}: unknown compartment '{}'", k, *from)), good = false;
+        if (link.to == -2) d.error(path + "/to", fmt::format("pulmonary link #{}: unknown compartment '{}' (or \"la\")", k, *to)), good = false;
+        toLA = toLA || link.to == -1;
+        h.links.push_back(link);
+      }
+    } else good = false;
+    if (good && !toLA) d.error("/heart/pulmonary/links", "pulmonary circulation: no link empties into the left atrium (\"to\": \"la\")"), good = false;
+    po.finish();
+  } else good = false;
+  o.finish();
+  if (!good) return;
+  m.heart = std::move(h);
+}
+
+void checkHeartTiming(const Model& m, Diagnostics& d) {
+  if (!m.heart) return;
+  if (!m.run.period) {
+    d.error("/run/period_s", "a model with a heart needs run.period_s (the cardiac period)");
+    return;
+  }
+  const auto& h = *m.heart;
+  const double T = *m.run.period;
+  auto bad = [&](const std::string& key, const std::string& why) { d.error("/heart/activation/" + key, "heart activation: " + why); };
+  if (!(h.tauAcp > 0) || !(h.tauArp > 0) || !(h.tauVcp > 0) || !(h.tauVrp > 0))
+    bad("tau_acp_s", "contraction and relaxation durations must be > 0");
+  if (h.tAc + h.tauAcp > h.tAr + 1e-12)
+    bad("t_ar_s", fmt::format("atrial relaxation starts at t_ar = {:g} s, before contraction ends at t_ac + tau_acp = {:g} s", h.tAr, h.tAc + h.tauAcp));
+  if (h.tAr > T) bad("t_ar_s", fmt::format("t_ar = {:g} s is beyond the period {:g} s", h.tAr, T));
+  if (h.tAr + h.tauArp - T > h.tAc)
+    bad("tau_arp_s", fmt::format("atrial relaxation (ends at {:g} s into the next cycle) overlaps the next contraction at t_ac = {:g} s",
+                                 h.tAr + h.tauArp - T, h.tAc));
+  if (h.tauVcp + h.tauVrp > T)
+    bad("tau_vrp_s", fmt::format("ventricular contraction + relaxation = {:g} s is longer than the period {:g} s", h.tauVcp + h.tauVrp, T));
+}
+
 void readProbe(const json& j, std::size_t idx, const Units& u, Model& m, Diagnostics& d) {
   const std::string path = fmt::format("/probes/{}", idx);
   Obj o(j, path, fmt::format("probe #{}", idx), d);
@@ -569,6 +709,10 @@ void checkAttachments(const Model& m, Diagnostics& d) {
     veinBeds[b.vein].push_back(b.id);
   }
   for (const auto& [v, ids] : veinBeds) users[{v, int(End::Inlet)}].push_back(fmt::format("beds {}", Obj::join(ids)));
+  if (m.heart) {
+    users[{m.heart->aorta, int(End::Inlet)}].push_back("heart (aortic valve)");
+    for (int vc : m.heart->venaeCavae) users[{vc, int(End::Outlet)}].push_back("heart (right atrium)");
+  }
   for (std::size_t v = 0; v < m.vessels.size(); ++v) {
     for (End e : {End::Inlet, End::Outlet}) {
       const auto it = users.find({int(v), int(e)});
@@ -656,12 +800,14 @@ Model loadModel(const json& doc, const std::string& file) {
   if (const json* bs = root.array("beds", false))
     for (std::size_t i = 0; i < bs->size(); ++i) readBed((*bs)[i], i, u, m, d);
   if (const json* lj = root.object("layout", false)) m.layout = *lj;
+  if (const json* hj = root.object("heart", false)) readHeart(*hj, u, m, d);
   if (const json* ps = root.array("probes", false))
     for (std::size_t i = 0; i < ps->size(); ++i) readProbe((*ps)[i], i, u, m, d);
   root.finish();
 
   // Cross-checks, once every part has been read.
   if (d.issues.empty()) checkAttachments(m, d);
+  checkHeartTiming(m, d);
   const double dtc = m.numerics.couplingDt;
   const double k = m.run.outputInterval / dtc;
   if (std::abs(k - std::round(k)) > 1e-9 * k || std::round(k) < 1)
@@ -684,6 +830,8 @@ Model loadModel(const json& doc, const std::string& file) {
 }
 
 Model loadModelFile(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".yaml" || ext == ".yml") return loadModel(importOpenBF(path), path);  // openBF model
   return loadModel(parseJsonFile(path), path);
 }
 

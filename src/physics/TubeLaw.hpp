@@ -93,12 +93,15 @@ class TubeLaw {
     return w.K / rho * w.A0 * (phi(A / w.A0) - phiAtRest());
   }
 
-  /// Source of a tapered vessel, (A/ρ)∂P/∂x|_A − ∂B̃/∂x|_A (DESIGN.md §3):
-  ///   (K' A0/ρ)[a ψ(a) − φ(a) + φ(1)] + (K A0'/ρ)[φ(1) − φ(a)],  exactly 0 at a = 1.
+  /// Source of a tapered vessel in the momentum equation, ∂B̃/∂x|_A − (A/ρ)∂P/∂x|_A: with
+  /// Q_t + (Q²/A + B̃)_x = −f + s, the flux gradient's ∂B̃/∂A·A_x = (A/ρ)P_A·A_x is the pressure
+  /// force, and s puts back what the wall's variation along x (A0(x), K(x)) adds or removes:
+  ///   s = (K A0'/ρ)[φ(a) − φ(1)] − (K' A0/ρ)[a ψ(a) − φ(a) + φ(1)],  exactly 0 at a = 1.
+  /// (DESIGN.md §3 writes it without the (A/ρ)∂P/∂x|_A part, which does not vanish at rest.)
   double taperSource(double A, const Wall& w, double dA0dx, double dKdx, double rho) const {
     const double a = A / w.A0;
     const double dphi = phiAtRest() - phi(a);
-    return (dKdx * w.A0 * (a * psi(a) + dphi) + w.K * dA0dx * dphi) / rho;
+    return -(dKdx * w.A0 * (a * psi(a) + dphi) + w.K * dA0dx * dphi) / rho;
   }
 
   /// Γ(A) of the Riemann invariants W_f,b = Q/A ± Γ(A).

@@ -7,8 +7,14 @@
 //   Q_al^in = Q^in (artery outlet),   P_al^out = P_cp,  P_cp^out = P_vn,  P_vn^out = P^out (vein inlet)
 //   Q^out = Q_vn (into the vein)
 //
-// L_c = 0 makes the branch algebraic: Q_c = (P_c − P_c^out)/R_c. Integrated by RK4 with Q^in and
-// P^out held at their values at the step's start. The artery outlet sees P(A) − R_in Q = P_al.
+// L_c = 0 makes the branch algebraic: Q_c = (P_c − P_c^out)/R_c. The compartments are integrated
+// by RK4 with Q^in held at its value at the step's start; the artery outlet sees P(A) − R_in Q = P_al.
+// The venule branch, which faces the vein, is advanced implicitly together with the vein's inlet
+// (backward Euler of its RL branch):
+//   Q_vn^{n+1} = (Q_vn^n + Δt/L_vn (P_vn^{n+1} − P^out,n+1)) / (1 + Δt R_vn/L_vn)
+// i.e. a conductance G and source pressure seen by the vein (venuleCoupling). Explicit coupling
+// there is unstable when Δt exceeds ~L_vn/Z_vein (Z the vein's impedance ρc/A): the liver bed's
+// L_vn/Z ≈ 6e-5 s is below the 1D step.
 // Stressed volume Σ C_c P_c (no unstressed volume, as the paper).
 
 #include <array>
@@ -28,13 +34,23 @@ class RlcBed {
 
   RlcBed(std::array<RlcCompartment, 3> c, double Rin, State initial);
 
-  /// Advances by dt with inflow Qin [m³/s] and outflow pressure Pout [Pa] held fixed.
+  /// Advances by dt with inflow Qin [m³/s] and outflow pressure Pout [Pa] held fixed
+  /// (advanceCompartments, then the venule branch against Pout).
   void advance(double dt, double Qin, double Pout);
+  /// RK4 of the compartments with Q^in held and the venule flow held at its last value.
+  void advanceCompartments(double dt, double Qin);
+  /// The venule branch as the vein sees it after advanceCompartments: Q_vn^{n+1} = G (Ps − P^out).
+  struct VenuleCoupling {
+    double G, Ps;  ///< [m³/(s·Pa), Pa]
+  };
+  VenuleCoupling venuleCoupling(double dt) const;
+  /// Sets Q_vn^{n+1} from the vein inlet pressure found with venuleCoupling.
+  void setVenuleOutflowPressure(double dt, double Pout);
 
   double inletResistance() const { return Rin_; }
   double arteriolePressure() const { return s_.P[0]; }
-  /// Flow into the vein, Q_vn (algebraic if L_vn = 0, with the last Pout).
-  double outflow() const { return flow(s_, 2, lastPout_); }
+  /// Flow into the vein, Q_vn.
+  double outflow() const { return s_.Q[2]; }
   double volume() const { return c_[0].C * s_.P[0] + c_[1].C * s_.P[1] + c_[2].C * s_.P[2]; }
   /// Volume that left through the venules over the last advance, as RK4 weighted it [m³]:
   /// volume() changed by exactly Qin·dt minus this.
@@ -42,15 +58,14 @@ class RlcBed {
   const State& state() const { return s_; }
   void setState(const State& s) { s_ = s; }
   const std::array<RlcCompartment, 3>& compartments() const { return c_; }
-  /// Branch flow Q_k of state s (algebraic where L_k = 0).
-  double flow(const State& s, int k, double Pout) const;
+  /// Branch flow Q_k of state s (algebraic where L_k = 0 for k < 2; the venule flow is a state).
+  double flow(const State& s, int k) const;
 
  private:
-  State rate(const State& s, double Qin, double Pout) const;
+  State rate(const State& s, double Qin) const;
   std::array<RlcCompartment, 3> c_;
   double Rin_;
   State s_;
-  double lastPout_;
   double lastOutVolume_ = 0;
 };
 

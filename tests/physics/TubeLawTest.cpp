@@ -132,8 +132,9 @@ TEST(TubeLaw, PaperInvariantDiffersFromExactForVeins) {
 }
 
 TEST(TubeLaw, TaperSourceVanishesAtRestAndBalancesThePressureGradient) {
-  // At a = 1 the source is exactly 0. Away from rest it must equal (A/ρ)∂P/∂x|_A − ∂B̃/∂x|_A,
-  // checked by differencing P and B̃ along a tapered wall with A held fixed.
+  // Q_t + (Q²/A + B̃)_x = −(A/ρ)P_x − f + [B̃_x − (A/ρ)P_x ... ] needs s = ∂B̃/∂x|_A − (A/ρ)∂P/∂x|_A
+  // (total derivatives split as B̃_A A_x + ∂B̃/∂x|_A and B̃_A = (A/ρ)P_A). At a = 1 it is exactly 0.
+  // Checked by differencing P and B̃ along a tapered wall with A held fixed.
   for (auto law : {TubeLaw::artery(), TubeLaw::vein()}) {
     auto wallAt = [&](double x) {
       const double r = 0.01 - 0.002 * x;  // taper over 1 m
@@ -148,7 +149,7 @@ TEST(TubeLaw, TaperSourceVanishesAtRestAndBalancesThePressureGradient) {
     const double A = 1.2 * w.A0;
     const double dPdx = (law.pressure(A, wallAt(x + h)) - law.pressure(A, wallAt(x - h))) / (2 * h);
     const double dBdx = (law.fluxTerm(A, wallAt(x + h), rho) - law.fluxTerm(A, wallAt(x - h), rho)) / (2 * h);
-    const double expected = A / rho * dPdx - dBdx;
+    const double expected = dBdx - A / rho * dPdx;
     EXPECT_NEAR(law.taperSource(A, w, dA0, dK, rho), expected, 1e-5 * std::abs(expected)) << law.name();
   }
 }

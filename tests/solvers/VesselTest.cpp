@@ -185,3 +185,37 @@ TEST(Vessel, NonPhysicalStateIsReportedWithVesselNodeAndTime) {
     EXPECT_NE(msg.find("t = "), std::string::npos) << msg;
   }
 }
+
+TEST(Vessel, PulseInAGentleTaperFollowsGreensLaw) {
+  // A short, small pulse in a slowly tapering tube keeps its energy flux P²/Z (WKB, no
+  // reflection when the taper is long against the pulse), Z = ρc/A0: the pressure peak scales as
+  // √Z and the flow peak as 1/√Z between two points. Checked for a narrowing artery and a
+  // widening vein, both with a uniform reference wave speed (5 m/s, 2 m/s) so that Z ∝ 1/A0.
+  auto withSpeed = [](model::VesselSpec v, double c0) {
+    v.youngModulus.reset(), v.wallThickness.reset();
+    v.waveSpeed = c0;
+    return v;
+  };
+  for (auto spec : {withSpeed(test::artery("a", 1.0, 0.005, 0.0035, 0, 0), 5.0),
+                    withSpeed(test::vein("v", 1.0, 0.004, 0.0055, 0, 0), 2.0)}) {
+    auto m = singleVessel(spec, 0.0);
+    m.numerics.dx = 0.001;
+    m.boundaries.push_back(test::boundary(BoundarySpec::Kind::Flow, 0, End::Inlet, Waveform::gaussian(1e-9, 0.05, 0.02)));
+    m.boundaries.push_back(test::boundary(BoundarySpec::Kind::NonReflecting, 0, End::Outlet));
+    coupling::Network net(m);
+    auto& v = net.vessels()[0];
+    const int ia = v.cells() / 10, ib = 9 * v.cells() / 10;
+    const double Za = v.rho() * v.law().referenceWaveSpeed(v.wall(ia), v.rho()) / v.wall(ia).A0;
+    const double Zb = v.rho() * v.law().referenceWaveSpeed(v.wall(ib), v.rho()) / v.wall(ib).A0;
+    const double travel = 0.8 / std::min(v.waveSpeed(ia), v.waveSpeed(ib));
+    double pa = 0, pb = 0, qa = 0, qb = 0;
+    const double dt = net.stableStep(0.9).dt;
+    while (net.time() < 0.1 + 1.5 * travel) {
+      net.step(dt);
+      pa = std::max(pa, v.pressure(ia)), pb = std::max(pb, v.pressure(ib));
+      qa = std::max(qa, v.Q[ia]), qb = std::max(qb, v.Q[ib]);
+    }
+    EXPECT_NEAR(pb / pa, std::sqrt(Zb / Za), 0.02 * std::sqrt(Zb / Za)) << spec.lawName;
+    EXPECT_NEAR(qb / qa, std::sqrt(Za / Zb), 0.02 * std::sqrt(Za / Zb)) << spec.lawName;
+  }
+}

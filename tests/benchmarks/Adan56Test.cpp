@@ -17,8 +17,15 @@
 //   Windkessels at Pc = 0, and it is not periodic yet: P at the arch I midpoint rises by 82 Pa over
 //   that cycle (11.299 → 11.381 kPa). The comparison therefore runs openBF's protocol (6 cycles
 //   from the same start; hemoloop rises by the same 82 Pa in its 6th cycle). The run then goes on
-//   until J < 1e-3 and prints the periodic state's differences too (about +1.2 % in P everywhere:
-//   openBF's unfinished transient), for information only.
+//   until J < 1e-3 (6 more cycles) and prints the periodic state's differences too (about +1 % in
+//   mean P everywhere: openBF's unfinished transient), for information only.
+// - Junctions: openBF v2 imposes continuity of static pressure at bifurcations (src/bifurcations.jl)
+//   and of total pressure at 2-vessel joints; hemoloop's JunctionSolver imposes total pressure at
+//   every junction. That is what remains: peak Q of aortic arch III, IV and thoracic aorta VI miss
+//   by 2.05, 2.24 and 2.30 % (thoracic V: 2.00 %; everything else: mean P ≤ 0.31 %, peak P ≤ 1.40 %,
+//   mean Q ≤ 0.21 %, peak Q ≤ 1.79 %). With openBF's junction conditions (checked in a private
+//   build of the solver) every number is within 0.75 %. The bound stays at 2 %: this test fails
+//   until the solver can impose openBF's junction conditions.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -133,9 +140,10 @@ TEST(Adan56Benchmark, AorticMidpointsMatchOpenBFWithinTwoPercent) {
   const char* what[4] = {"mean P", "peak P", "mean Q", "peak Q"};
   for (const auto& s : errs)
     for (int k = 0; k < 4; ++k)
-      EXPECT_LT(std::abs(s.e[k]), 0.02) << s.segment << " " << what[k] << ": sim − openBF = " << 100 * s.e[k] << " %";
+      EXPECT_LT(std::abs(s.e[k]), 0.02) << s.segment << " " << what[k] << ": sim − openBF = " << 100 * s.e[k]
+                                        << " % (see the header: total- vs static-pressure junctions)";
 
-  // The periodic state (J < 1e-3; about 11 cycles from this start), for information.
+  // The periodic state (J < 1e-3; about 6 more cycles from here), for information.
   const auto repP = sim.runPeriodic(*m.run.period, 14, 1e-3, progress);
   std::cout << fmt::format("ADAN56, periodic state after {} more cycles (J = {:.3g}, converged: {}):\n", repP.cycles,
                            repP.J.empty() ? NAN : repP.J.back(), repP.converged);

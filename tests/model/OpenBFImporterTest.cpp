@@ -203,7 +203,8 @@ TEST(OpenBFImporter, Adan56VesselParametersComeThroughInSI) {
   EXPECT_DOUBLE_EQ(findById(docV2["boundaries"], "vessel", "vertebral_R")->at("P_c_init").get<double>(), 0.0);
 
   // Every wall thickness against STARFiSh's independent transcription of the same network
-  // (network_parameters.csv, h_m_starfish, 10 significant digits).
+  // (network_parameters.csv, h_m_starfish; its values scatter by ~1e-8 relative, e.g. popliteal_L_II
+  // and popliteal_R_II have the same Rp but differ in the 9th digit).
   const auto csv = test::readCsv(adanDir() + "/network_parameters.csv");
   const auto h = csv.numbers("h_m_starfish");
   const int cl = csv.col("label");
@@ -211,7 +212,7 @@ TEST(OpenBFImporter, Adan56VesselParametersComeThroughInSI) {
   for (std::size_t i = 0; i < csv.rows.size(); ++i) {
     const json* vi = findById(doc["vessels"], "id", csv.rows[i][cl]);
     ASSERT_NE(vi, nullptr) << csv.rows[i][cl];
-    EXPECT_NEAR((*vi)["wall_thickness"].get<double>(), h[i], 1e-9 * h[i]) << csv.rows[i][cl];
+    EXPECT_NEAR((*vi)["wall_thickness"].get<double>(), h[i], 1e-7 * h[i]) << csv.rows[i][cl];
   }
 }
 

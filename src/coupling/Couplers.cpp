@@ -16,7 +16,7 @@ void JunctionCoupler::solve(double, double, std::vector<Vessel>& v) {
     ends.push({&vs.law(), vs.endWall(e.end), vs.rho(), vs.invariantMode(), vs.outgoingInvariant(e.end),
                e.end == model::End::Outlet ? 1.0 : -1.0, vs.A[vs.endNode(e.end)]});
   }
-  const auto r = solvers::JunctionSolver::solve(ends);
+  const auto r = solvers::JunctionSolver::solve(ends, 1e-12, 50, total_);
   double imb = 0;
   for (int i = 0; i < ends.n; ++i) {
     const auto& e = spec_.ends[static_cast<std::size_t>(i)];

@@ -55,7 +55,7 @@ class EndCoupler final : public Coupler {
 /// Vessel ends meeting at a junction (JunctionSolver).
 class JunctionCoupler final : public Coupler {
  public:
-  explicit JunctionCoupler(const model::JunctionSpec& spec) : spec_(spec) {}
+  JunctionCoupler(const model::JunctionSpec& spec, bool totalPressure) : spec_(spec), total_(totalPressure) {}
   void solve(double tNew, double dt, std::vector<Vessel>& v) override;
   std::string describe() const override { return "junction '" + spec_.id + "'"; }
   const model::JunctionSpec& spec() const { return spec_; }
@@ -64,6 +64,7 @@ class JunctionCoupler final : public Coupler {
 
  private:
   model::JunctionSpec spec_;
+  bool total_;
   double imbalance_ = 0;
 };
 

@@ -15,7 +15,10 @@ Network::Network(const model::Model& m) {
         b.at.vessel, solvers::makeEndCondition(b),
         fmt::format("boundary at vessel '{}' {}", m.vessels[b.at.vessel].id, model::endName(b.at.end))));
   for (const auto& j : m.junctions) {
-    auto c = std::make_unique<JunctionCoupler>(j);
+    using JP = model::Numerics::JunctionPressure;
+    const JP mode = m.numerics.junctionPressure;
+    const bool total = mode == JP::Total || (mode == JP::OpenBF && j.ends.size() == 2);
+    auto c = std::make_unique<JunctionCoupler>(j, total);
     junctions_.push_back(c.get());
     couplers_.push_back(std::move(c));
   }

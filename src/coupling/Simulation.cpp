@@ -45,62 +45,80 @@ RunReport Simulation::run(double duration, ProbeSink* sink, const Progress& prog
   }, progress);
 }
 
-std::size_t Simulation::convergenceNodeCount() const { return model_.probes.size() + 3 * net_.beds().size(); }
-
-void Simulation::sampleConvergenceNodes(analysis::CycleSignals& into) const {
-  std::size_t k = 0;
-  for (const auto& p : model_.probes) {
-    const auto s = net_.vessels()[p.vessel].sampleAt(p.x);
-    into.P[k].push_back(s.P), into.Q[k].push_back(s.Q), ++k;
+void Simulation::record(CycleRecord& r, double tInCycle) const {
+  const auto& vs = net_.vessels();
+  if (r.P.size() != vs.size()) {
+    r.P.resize(vs.size()), r.Q.resize(vs.size()), r.A.resize(vs.size());
+    r.bedP.resize(net_.beds().size()), r.bedQ.resize(net_.beds().size());
+    r.probeP.resize(model_.probes.size()), r.probeQ.resize(model_.probes.size()), r.probeA.resize(model_.probes.size());
+    r.hasHeart = net_.heart() != nullptr;
+    if (r.hasHeart) r.pulmonaryP.resize(net_.heart()->heart().compartments());
   }
-  for (const auto* b : net_.beds()) {
-    const auto& st = b->bed().state();
-    for (int c = 0; c < 3; ++c) {
-      into.P[k].push_back(st.P[c]);
-      into.Q[k].push_back(b->bed().flow(st, c));
-      ++k;
+  r.t.push_back(tInCycle);
+  for (std::size_t v = 0; v < vs.size(); ++v) {
+    const int nodes[3] = {0, vs[v].cells() / 2, vs[v].cells()};
+    for (int s = 0; s < 3; ++s) {
+      // The midpoint by interpolation when the cell count is odd.
+      const auto x = s == 1 ? vs[v].sampleAt(0.5 * vs[v].length())
+                            : solvers::Vessel::Sample{vs[v].A[nodes[s]], vs[v].Q[nodes[s]], vs[v].pressure(nodes[s])};
+      r.P[v][s].push_back(x.P), r.Q[v][s].push_back(x.Q), r.A[v][s].push_back(x.A);
     }
+  }
+  for (std::size_t b = 0; b < net_.beds().size(); ++b) {
+    const auto& bed = net_.beds()[b]->bed();
+    for (int c = 0; c < 3; ++c) r.bedP[b][c].push_back(bed.state().P[c]), r.bedQ[b][c].push_back(bed.flow(bed.state(), c));
+  }
+  if (r.hasHeart) {
+    const auto& h = net_.heart()->heart();
+    for (int c = 0; c < 4; ++c) {
+      r.chamberP[c].push_back(h.chamberPressure(c));
+      r.chamberV[c].push_back(h.chamberVolume(c));
+      r.valveQ[c].push_back(h.valveFlow(c));
+    }
+    for (std::size_t k = 0; k < h.compartments(); ++k) r.pulmonaryP[k].push_back(h.compartmentPressure(k));
+  }
+  for (std::size_t p = 0; p < model_.probes.size(); ++p) {
+    const auto x = vs[model_.probes[p].vessel].sampleAt(model_.probes[p].x);
+    r.probeP[p].push_back(x.P), r.probeQ[p].push_back(x.Q), r.probeA[p].push_back(x.A);
   }
 }
 
 Simulation::PeriodicReport Simulation::runPeriodic(double period, int maxCycles, double tol,
                                                    const CycleProgress& progress) {
   PeriodicReport rep;
-  analysis::CycleSignals prev, cur;
-  prev.resize(convergenceNodeCount());
-  cur.resize(convergenceNodeCount());
+  analysis::CycleSignals prev;
   rep.run.volumeStart = net_.volume();
   rep.run.minStep = INFINITY;
+  CycleRecord cur;
   for (int k = 1; k <= maxCycles; ++k) {
-    cur.clearSamples();
+    cur.clear();
     const double t0 = net_.time();
-    std::vector<double> times;
-    std::vector<std::vector<ProbeValue>> probes;
-    const RunReport r = run(period, [&](double t) {
-      sampleConvergenceNodes(cur);
-      times.push_back(t - t0);
-      probes.push_back(probeValues());
-    });
+    const RunReport r = run(period, [&](double t) { record(cur, t - t0); });
     rep.run.steps += r.steps;
     rep.run.wallSeconds += r.wallSeconds;
     rep.run.minStep = std::min(rep.run.minStep, r.minStep);
     rep.run.maxStep = std::max(rep.run.maxStep, r.maxStep);
     rep.cycles = k;
     rep.cycleWallSeconds.push_back(r.wallSeconds);
-    rep.lastTimes = std::move(times);
-    rep.lastProbes = std::move(probes);
+    auto signals = cur.convergenceSignals();
     double J = NAN;
     if (k > 1) {
-      J = analysis::cycleChange(prev, cur);
+      J = analysis::cycleChange(prev, signals);
       rep.J.push_back(J);
     }
     if (progress) progress({k, J, r.wallSeconds});
-    std::swap(prev, cur);
+    prev = std::move(signals);
     if (k > 1 && J < tol) {
       rep.converged = true;
       break;
     }
   }
+  rep.last = std::move(cur);
+  rep.lastTimes = rep.last.t;
+  rep.lastProbes.resize(rep.lastTimes.size());
+  for (std::size_t s = 0; s < rep.lastTimes.size(); ++s)
+    for (std::size_t p = 0; p < model_.probes.size(); ++p)
+      rep.lastProbes[s].push_back({rep.last.probeP[p][s], rep.last.probeQ[p][s], rep.last.probeA[p][s]});
   rep.run.endTime = net_.time();
   rep.run.volumeEnd = net_.volume();
   rep.run.gridNodes = net_.gridNodes();

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "analysis/CycleChange.hpp"
+#include "coupling/CycleRecord.hpp"
 #include "coupling/Network.hpp"
 #include "model/Model.hpp"
 
@@ -64,17 +65,20 @@ class Simulation {
     /// The last cycle: sample times re-zeroed at its start, probe values per sample.
     std::vector<double> lastTimes;
     std::vector<std::vector<ProbeValue>> lastProbes;
+    /// The last cycle, everything.
+    CycleRecord last;
   };
-  /// Runs whole cycles of `period` until J_k < tol or maxCycles; J over the convergence nodes.
+  /// Runs whole cycles of `period` until J_k < tol or maxCycles; J over the convergence nodes
+  /// of DESIGN.md §7 (CycleRecord::convergenceSignals).
   PeriodicReport runPeriodic(double period, int maxCycles, double tol, const CycleProgress& progress = {});
+
+  /// Appends the current state to a record (sized on first use).
+  void record(CycleRecord& into, double tInCycle) const;
 
   /// Sub-steps per coupling interval Δt_c for the current state.
   int substeps() const;
 
   std::vector<ProbeValue> probeValues() const;
-  /// Convergence node set of DESIGN.md §7: every probe, then every bed compartment (P_c, Q_c).
-  void sampleConvergenceNodes(analysis::CycleSignals& into) const;
-  std::size_t convergenceNodeCount() const;
 
  private:
   const model::Model& model_;

@@ -114,6 +114,11 @@ struct Numerics {
   double couplingDt = 5e-4;     ///< Δt_c: sampling / coupling step [s]
   std::optional<double> timeStep;  ///< forced step [s]; refused if above the stable limit
   physics::InvariantMode invariant = physics::InvariantMode::Exact;
+  /// Junction condition: equal total pressure P + ρu²/2 (DESIGN.md §4, default), equal static
+  /// pressure P, or openBF's mix (static at bifurcations of 3+ ends, total at 2-vessel joints),
+  /// for reproducing openBF's results.
+  enum class JunctionPressure { Total, Static, OpenBF };
+  JunctionPressure junctionPressure = JunctionPressure::Total;
 };
 
 struct RunSpec {

@@ -776,6 +776,10 @@ Model loadModel(const json& doc, const std::string& file) {
     if (auto x = o.number("cfl", false, Range{0.0, 1.0, true, false})) m.numerics.cfl = *x;
     if (auto x = o.number("coupling_dt_s", false, Range::positive())) m.numerics.couplingDt = *x;
     if (o.has("time_step_s")) m.numerics.timeStep = o.number("time_step_s", true, Range::positive());
+    if (auto s = o.string("junction_pressure", false, {"total", "static", "openbf"}))
+      m.numerics.junctionPressure = *s == "total"    ? Numerics::JunctionPressure::Total
+                                    : *s == "static" ? Numerics::JunctionPressure::Static
+                                                     : Numerics::JunctionPressure::OpenBF;
     if (auto s = o.string("riemann_invariant", false, {"exact", "paper"}))
       m.numerics.invariant = *s == "paper" ? physics::InvariantMode::Paper : physics::InvariantMode::Exact;
     o.finish();

@@ -29,7 +29,8 @@ Scales scales(const JunctionEnds& e) {
 }
 
 /// Residual F (scaled) and, if J is given, its Jacobian.
-void evaluate(const JunctionEnds& e, const std::array<double, kMaxJunctionEnds>& A, const Scales& sc, Vec& F, Mat* J) {
+void evaluate(const JunctionEnds& e, const std::array<double, kMaxJunctionEnds>& A, const Scales& sc, Vec& F, Mat* J,
+              bool total) {
   const int n = e.n;
   F.setZero();
   if (J) J->setIdentity();
@@ -41,8 +42,8 @@ void evaluate(const JunctionEnds& e, const std::array<double, kMaxJunctionEnds>&
     const double Q = A[i] * u;
     const double du = -j.s * j.law->dGammadA(A[i], j.wall, j.rho, j.mode);
     const double dQ = u + A[i] * du;
-    const double pt = j.law->pressure(A[i], j.wall) + 0.5 * j.rho * u * u;
-    const double dpt = j.law->dPdA(A[i], j.wall) + j.rho * u * du;
+    const double pt = j.law->pressure(A[i], j.wall) + (total ? 0.5 * j.rho * u * u : 0.0);
+    const double dpt = j.law->dPdA(A[i], j.wall) + (total ? j.rho * u * du : 0.0);
     F[0] += j.s * Q / sc.mass;
     if (J) (*J)(0, i) = j.s * dQ / sc.mass;
     if (i == 0) {
@@ -58,11 +59,11 @@ void evaluate(const JunctionEnds& e, const std::array<double, kMaxJunctionEnds>&
 
 double JunctionSolver::residual(const JunctionEnds& e, const std::array<double, kMaxJunctionEnds>& A) {
   Vec F;
-  evaluate(e, A, scales(e), F, nullptr);
+  evaluate(e, A, scales(e), F, nullptr, true);
   return F.cwiseAbs().maxCoeff();
 }
 
-JunctionResult JunctionSolver::solve(const JunctionEnds& e, double tol, int maxIterations) {
+JunctionResult JunctionSolver::solve(const JunctionEnds& e, double tol, int maxIterations, bool total) {
   const Scales sc = scales(e);
   JunctionResult r;
   for (int i = 0; i < e.n; ++i) r.A[i] = e.end[i].Aguess;
@@ -70,7 +71,7 @@ JunctionResult JunctionSolver::solve(const JunctionEnds& e, double tol, int maxI
   Mat J;
   double res = INFINITY;
   for (int it = 0; it <= maxIterations; ++it) {
-    evaluate(e, r.A, sc, F, &J);
+    evaluate(e, r.A, sc, F, &J, total);
     res = F.cwiseAbs().maxCoeff();
     if (!std::isfinite(res)) break;
     if (res <= tol) {

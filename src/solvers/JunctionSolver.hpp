@@ -6,7 +6,8 @@
 //                                          outlet, −1 with its inlet;
 // and the junction adds
 //   mass:            Σ_i s_i Q_i = 0
-//   total pressure:  P_i(A_i) + ρ/2 (Q_i/A_i)² = P_1(A_1) + ρ/2 (Q_1/A_1)²,  i = 2…N.
+//   total pressure:  P_i(A_i) + ρ/2 (Q_i/A_i)² = P_1(A_1) + ρ/2 (Q_1/A_1)²,  i = 2…N
+//                    (or static pressure P_i = P_1 on request, as openBF does).
 // Newton with the analytic Jacobian, started from the previous step's areas. One code path for
 // 2-vessel joints, bifurcations, confluences and the 3-way celiac split.
 
@@ -50,7 +51,9 @@ struct JunctionSolveError : std::runtime_error {
 class JunctionSolver {
  public:
   /// Converges to a scaled residual below `tol` or throws JunctionSolveError.
-  static JunctionResult solve(const JunctionEnds& ends, double tol = 1e-12, int maxIterations = 50);
+  /// totalPressure = false matches static pressures instead (openBF's junction condition).
+  static JunctionResult solve(const JunctionEnds& ends, double tol = 1e-12, int maxIterations = 50,
+                              bool totalPressure = true);
   /// Scaled residual of given areas (mass by A_ref·c_ref, pressures by ρ c_ref²).
   static double residual(const JunctionEnds& ends, const std::array<double, kMaxJunctionEnds>& A);
 };

@@ -20,12 +20,10 @@
 //   until J < 1e-3 (6 more cycles) and prints the periodic state's differences too (about +1 % in
 //   mean P everywhere: openBF's unfinished transient), for information only.
 // - Junctions: openBF v2 imposes continuity of static pressure at bifurcations (src/bifurcations.jl)
-//   and of total pressure at 2-vessel joints; hemoloop's JunctionSolver imposes total pressure at
-//   every junction. That is what remains: peak Q of aortic arch III, IV and thoracic aorta VI miss
-//   by 2.05, 2.24 and 2.30 % (thoracic V: 2.00 %; everything else: mean P ≤ 0.31 %, peak P ≤ 1.40 %,
-//   mean Q ≤ 0.21 %, peak Q ≤ 1.79 %). With openBF's junction conditions (checked in a private
-//   build of the solver) every number is within 0.75 %. The bound stays at 2 %: this test fails
-//   until the solver can impose openBF's junction conditions.
+//   and of total pressure at 2-vessel joints (src/conjunctions.jl); the importer asks for the same
+//   (numerics.junction_pressure = "openbf"). With hemoloop's default total pressure everywhere,
+//   peak Q of aortic arch III, IV and thoracic aorta VI miss by 2.05, 2.24 and 2.30 %; with
+//   openBF's conditions every number is within 0.6 % (mean P ≤ 0.14 %, peak Q ≤ 0.59 %).
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -141,7 +139,7 @@ TEST(Adan56Benchmark, AorticMidpointsMatchOpenBFWithinTwoPercent) {
   for (const auto& s : errs)
     for (int k = 0; k < 4; ++k)
       EXPECT_LT(std::abs(s.e[k]), 0.02) << s.segment << " " << what[k] << ": sim − openBF = " << 100 * s.e[k]
-                                        << " % (see the header: total- vs static-pressure junctions)";
+                                        << " %";
 
   // The periodic state (J < 1e-3; about 6 more cycles from here), for information.
   const auto repP = sim.runPeriodic(*m.run.period, 14, 1e-3, progress);

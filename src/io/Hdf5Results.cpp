@@ -1,0 +1,128 @@
+#include "io/Hdf5Results.hpp"
+
+#include <cstdio>
+#include <fmt/format.h>
+#include <hdf5.h>
+
+#include "io/ProbeCsvWriter.hpp"
+
+namespace hemoloop::io {
+
+namespace {
+
+/// Owns an HDF5 id; closes it with the right function.
+class H5 {
+ public:
+  H5(hid_t id, herr_t (*close)(hid_t), const std::string& what) : id_(id), close_(close) {
+    if (id_ < 0) throw OutputError("HDF5: cannot create " + what);
+  }
+  ~H5() {
+    if (id_ >= 0) close_(id_);
+  }
+  H5(const H5&) = delete;
+  H5& operator=(const H5&) = delete;
+  operator hid_t() const { return id_; }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+void check(herr_t e, const std::string& what) {
+  if (e < 0) throw OutputError("HDF5: failed to write " + what);
+}
+
+void attr(hid_t obj, const char* name, const std::string& value) {
+  H5 type(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
+  check(H5Tset_size(type, value.size() + 1), name);
+  H5 space(H5Screate(H5S_SCALAR), H5Sclose, "scalar space");
+  H5 a(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, std::string("attribute ") + name);
+  check(H5Awrite(a, type, value.c_str()), name);
+}
+
+void data(hid_t parent, const std::string& name, const std::vector<hsize_t>& dims, const std::vector<double>& v,
+          const std::string& units, const std::string& description) {
+  H5 space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose, name);
+  H5 d(H5Dcreate2(parent, name.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose, name);
+  if (!v.empty()) check(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), name);
+  attr(d, "units", units);
+  attr(d, "description", description);
+}
+
+void strings(hid_t parent, const std::string& name, const std::vector<std::string>& s) {
+  std::size_t w = 1;
+  for (const auto& x : s) w = std::max(w, x.size() + 1);
+  std::vector<char> buf(w * std::max<std::size_t>(s.size(), 1), '\0');
+  for (std::size_t i = 0; i < s.size(); ++i) std::copy(s[i].begin(), s[i].end(), buf.begin() + long(i * w));
+  H5 type(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
+  check(H5Tset_size(type, w), name);
+  const hsize_t n = s.size();
+  H5 space(H5Screate_simple(1, &n, nullptr), H5Sclose, name);
+  H5 d(H5Dcreate2(parent, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose, name);
+  if (!s.empty()) check(H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()), name);
+}
+
+/// [items][3][n] flattened.
+std::vector<double> flatten3(const std::vector<std::array<std::vector<double>, 3>>& v, std::size_t n) {
+  std::vector<double> out;
+  out.reserve(v.size() * 3 * n);
+  for (const auto& a : v)
+    for (const auto& s : a) out.insert(out.end(), s.begin(), s.end());
+  return out;
+}
+
+template <class C>
+std::vector<double> flatten(const C& v) {
+  std::vector<double> out;
+  for (const auto& s : v) out.insert(out.end(), s.begin(), s.end());
+  return out;
+}
+
+}  // namespace
+
+void writeResultsHdf5(const std::string& path, const coupling::CycleRecord& r, const ResultsMeta& m) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors become exceptions, not stderr noise
+  const std::string tmp = path + ".tmp";
+  {
+    H5 f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, "file " + tmp);
+    attr(f, "model", m.model);
+    attr(f, "content", "last cycle of a hemoloop periodic run, sampled every output interval; SI units");
+    const hsize_t n = r.samples(), V = r.P.size(), B = r.bedP.size();
+    data(f, "time_s", {n}, r.t, "s", "time from the start of the cycle");
+    {
+      H5 g(H5Gcreate2(f, "vessels", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "group vessels");
+      strings(g, "id", m.vesselIds);
+      strings(g, "name", m.vesselNames);
+      strings(g, "site", {"inlet", "midpoint", "outlet"});
+      data(g, "P", {V, 3, n}, flatten3(r.P, n), "Pa", "pressure [vessel][site][sample]");
+      data(g, "Q", {V, 3, n}, flatten3(r.Q, n), "m^3/s", "flow, positive from inlet to outlet [vessel][site][sample]");
+      data(g, "A", {V, 3, n}, flatten3(r.A, n), "m^2", "cross-sectional area [vessel][site][sample]");
+    }
+    {
+      H5 g(H5Gcreate2(f, "beds", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "group beds");
+      strings(g, "id", m.bedIds);
+      strings(g, "compartment", {"arterioles", "capillaries", "venules"});
+      data(g, "P", {B, 3, n}, flatten3(r.bedP, n), "Pa", "compartment pressure [bed][compartment][sample]");
+      data(g, "Q", {B, 3, n}, flatten3(r.bedQ, n), "m^3/s", "compartment outflow [bed][compartment][sample]");
+    }
+    if (r.hasHeart) {
+      H5 g(H5Gcreate2(f, "heart", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "group heart");
+      strings(g, "chamber", {"ra", "rv", "la", "lv"});
+      strings(g, "valve", {"tricuspid", "pulmonary", "mitral", "aortic"});
+      strings(g, "pulmonary_compartment", m.pulmonaryIds);
+      data(g, "P", {4, n}, flatten(r.chamberP), "Pa", "chamber pressure [chamber][sample]");
+      data(g, "V", {4, n}, flatten(r.chamberV), "m^3", "chamber volume [chamber][sample]");
+      data(g, "valve_Q", {4, n}, flatten(r.valveQ), "m^3/s", "valve flow [valve][sample]");
+      const hsize_t K = r.pulmonaryP.size();
+      data(g, "pulmonary_P", {K, n}, flatten(r.pulmonaryP), "Pa", "pulmonary compartment pressure [compartment][sample]");
+    }
+    {
+      H5 g(H5Gcreate2(f, "convergence", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "group convergence");
+      data(g, "J", {m.J.size()}, m.J, "1", "J_k of eq. 26 between cycles k and k-1, k = 2, 3, ...");
+    }
+    check(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw OutputError("cannot move " + tmp + " into place");
+}
+
+}  // namespace hemoloop::io

@@ -1,0 +1,32 @@
+#pragma once
+// results.h5: the last cycle of a periodic run, self-describing (every dataset carries "units"
+// and "description" attributes; names of vessels, sites, beds, chambers are datasets beside the
+// data). Layout:
+//   /time_s                                   [n]
+//   /vessels/id, /vessels/name, /vessels/site [V], [V], [3] strings
+//   /vessels/P, /vessels/Q, /vessels/A        [V][3][n]   Pa, m^3/s, m^2
+//   /beds/id, /beds/compartment               [B], [3]
+//   /beds/P, /beds/Q                          [B][3][n]
+//   /heart/chamber, /heart/valve              [4], [4]
+//   /heart/P, /heart/V, /heart/valve_Q        [4][n]
+//   /heart/pulmonary_P                        [K][n]
+//   /convergence/J                            [cycles-1]
+// Opens in Python with h5py: f["vessels/P"][i, 1, :] is vessel i's midpoint pressure.
+
+#include <string>
+#include <vector>
+
+#include "coupling/CycleRecord.hpp"
+
+namespace hemoloop::io {
+
+struct ResultsMeta {
+  std::vector<std::string> vesselIds, vesselNames, bedIds, pulmonaryIds;
+  std::vector<double> J;
+  std::string model;
+};
+
+/// Throws io::OutputError on any HDF5 failure. Written to path + ".tmp", then renamed.
+void writeResultsHdf5(const std::string& path, const coupling::CycleRecord& r, const ResultsMeta& meta);
+
+}  // namespace hemoloop::io

@@ -50,7 +50,11 @@ if(HEMOLOOP_BUILD_TESTS)
     HEMOLOOP_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
     HEMOLOOP_TEST_OUT="${CMAKE_BINARY_DIR}/test-output")
   add_dependencies(hemoloop_tests hemoloop)
-  gtest_discover_tests(hemoloop_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # Each test is its own ctest entry, except the whole-body suite: its tests share one long run
+  # (to the periodic state and on to 30 cycles), so they run in one process.
+  gtest_discover_tests(hemoloop_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-WholeBody.*" PROPERTIES TIMEOUT 900)
+  add_test(NAME WholeBody COMMAND hemoloop_tests --gtest_filter=WholeBody.*)
+  set_tests_properties(WholeBody PROPERTIES TIMEOUT 1800)
 endif()
 
 if(HEMOLOOP_BUILD_BENCH)

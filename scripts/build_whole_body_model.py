@@ -65,7 +65,20 @@ def V_si(v):    # m^3 -> ml
 # Empty: every number below is the data's. (R_pcp = 1.0e7 Pa s/m^3 is already in heart.json,
 # with its evidence; it is carried as a note, not overridden here.)
 # ---------------------------------------------------------------------------------------------
-OVERRIDES = {}
+_HEPATIC_EVIDENCE = (
+    "vessels.csv gives both lumped hepatic veins r = 0.40-0.45 cm (A0 = 0.50-0.64 cm^2), 'estimated from anatomy'. "
+    "Vessel 65 alone drains liver II (18 of the liver's 23.5 ml/s, 77 %), i.e. it stands for at least two of the three "
+    "hepatic veins; with the data's radius the whole-body 1D run chokes it: in diastole its flow surges to >60 ml/s, "
+    "u/c reaches 0.9 at J35 and the junction has no subcritical solution (t = 0.73 s from the rest start, 2.8 s from "
+    "the steady start; hemoloop run, this model, before this override). r = 0.60-0.65 cm (A0 = 1.13-1.33 cm^2, "
+    "matching hepatic vein III's 0.6-0.65 cm into which both drain, and the cross-section of two ~1.2 cm veins) "
+    "runs to the periodic state in 7 cycles. 64 gets the same radius as its twin in the lumped model.")
+OVERRIDES = {
+    "vessels/65/radius_in": {"value": 0.6, "evidence": _HEPATIC_EVIDENCE},
+    "vessels/65/radius_out": {"value": 0.65, "evidence": _HEPATIC_EVIDENCE},
+    "vessels/64/radius_in": {"value": 0.6, "evidence": _HEPATIC_EVIDENCE},
+    "vessels/64/radius_out": {"value": 0.65, "evidence": _HEPATIC_EVIDENCE},
+}
 
 # heart.json's pulmonary inertances of 1e-12 Pa s^2/m^3 are the CellML source's sentinel for
 # "no inertance" (heart.json pulmonary._notes: "L = 1e-12 in the source means 'no inertance'

@@ -10,6 +10,9 @@
 #include <tbb/global_control.h>
 
 #include "coupling/Simulation.hpp"
+#include "cli/Summary.hpp"
+#include "io/CycleCsv.hpp"
+#include "io/Hdf5Results.hpp"
 #include "io/JsonFile.hpp"
 #include "io/ProbeCsvWriter.hpp"
 #include "model/ModelLoader.hpp"
@@ -115,13 +118,20 @@ int runCommand(const RunOptions& opt) {
         });
         rep = pr.run;
         for (std::size_t k = 0; k < pr.lastTimes.size(); ++k) stats.sample(pr.lastTimes[k], pr.lastProbes[k]);
-        summary["cycles"] = pr.cycles;
-        summary["converged"] = pr.converged;
+        summary.update(periodicSummary(m, pr));
         summary["tolerance"] = m.run.tolerance;
-        summary["J"] = pr.J;
         summary["period_s"] = *m.run.period;
-        summary["wall_seconds_per_cycle"] = pr.cycles ? pr.run.wallSeconds / pr.cycles : 0.0;
         summary["probes_csv_holds"] = "last cycle, t_s from its start";
+        io::ResultsMeta meta;
+        meta.model = m.name;
+        for (const auto& v : m.vessels) meta.vesselIds.push_back(v.id), meta.vesselNames.push_back(v.name);
+        for (const auto& b : m.beds) meta.bedIds.push_back(b.id);
+        if (m.heart)
+          for (const auto& c : m.heart->compartments) meta.pulmonaryIds.push_back(c.id);
+        meta.J = pr.J;
+        io::writeResultsHdf5((fs::path(opt.out) / "results.h5").string(), pr.last, meta);
+        if (!m.beds.empty()) io::writeBedsCsv((fs::path(opt.out) / "beds.csv").string(), pr.last, meta.bedIds);
+        if (pr.last.hasHeart) io::writeHeartCsv((fs::path(opt.out) / "heart.csv").string(), pr.last, meta.pulmonaryIds);
       } else {
         rep = sim->run(m.run.duration, &stats, [&](double t, double T) {
           if (!opt.quiet) std::cerr << fmt::format("\r  t = {:.4f} / {:.4f} s", t, T) << std::flush;
@@ -139,9 +149,10 @@ int runCommand(const RunOptions& opt) {
     summary["simulated_seconds"] = sim->network().time();
     summary["grid_nodes"] = sim->network().gridNodes();
     summary["time_steps"] = rep.steps;
-    summary["time_step_s"] = {{"min", rep.minStep}, {"max", rep.maxStep}};
+    summary["time_step_s"] = rep.maxStep;
+    summary["time_step_range_s"] = {{"min", rep.minStep}, {"max", rep.maxStep}};
     summary["coupling_dt_s"] = m.numerics.couplingDt;
-    summary["wall_seconds"] = rep.wallSeconds;
+    if (!summary.contains("wall_seconds")) summary["wall_seconds"] = rep.wallSeconds;
     summary["blood_volume_ml"] = {{"start", rep.volumeStart * 1e6}, {"end", rep.volumeEnd * 1e6}};
     json probes = json::object();
     for (std::size_t i = 0; i < names.size(); ++i) {

@@ -4,6 +4,9 @@
 #include <map>
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+#include <tbb/task_arena.h>
+#include <algorithm>
 
 namespace hemoloop::coupling {
 
@@ -37,14 +40,29 @@ Network::Network(const model::Model& m) {
   }
 }
 
-template <class F>
-void Network::forEachVessel(F&& f) {
-  tbb::parallel_for(std::size_t(0), vessels_.size(), [&](std::size_t i) { f(vessels_[i]); });
-}
-
-template <class F>
-void Network::forEachCoupler(F&& f) {
-  tbb::parallel_for(std::size_t(0), couplers_.size(), [&](std::size_t i) { f(*couplers_[i]); });
+void Network::partition(int workers) {
+  // Longest-processing-time-first on estimated costs (grid nodes for a vessel; a few for a 0D
+  // element), so the chunks of a phase take about the same time.
+  struct Item {
+    double cost;
+    int index;
+    bool vessel;
+  };
+  std::vector<Item> items;
+  for (std::size_t v = 0; v < vessels_.size(); ++v) items.push_back({double(vessels_[v].nodes()), int(v), true});
+  for (std::size_t c = 0; c < couplers_.size(); ++c) items.push_back({couplers_[c].get() == heart_ ? 60.0 : 4.0, int(c), false});
+  std::stable_sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.cost > b.cost; });
+  chunks_.assign(static_cast<std::size_t>(workers), {});
+  std::vector<double> load(static_cast<std::size_t>(workers), 0.0);
+  for (const auto& it : items) {
+    const auto w = static_cast<std::size_t>(std::min_element(load.begin(), load.end()) - load.begin());
+    load[w] += it.cost;
+    (it.vessel ? chunks_[w].vessels : chunks_[w].couplers).push_back(it.index);
+  }
+  // The solve phase has only couplers: junction and end solves cost about the same each.
+  solveChunks_.assign(static_cast<std::size_t>(workers), {});
+  for (std::size_t c = 0; c < couplers_.size(); ++c) solveChunks_[c % static_cast<std::size_t>(workers)].push_back(int(c));
+  partitionedFor_ = workers;
 }
 
 Network::StepLimit Network::stableStep(double cfl) const {
@@ -58,17 +76,29 @@ Network::StepLimit Network::stableStep(double cfl) const {
 }
 
 void Network::step(double dt) {
-  forEachVessel([&](solvers::Vessel& v) { v.computeOutgoingInvariants(dt); });
-  forEachCoupler([&](Coupler& c) { c.advance(t_, dt, vessels_); });
-  forEachVessel([&](solvers::Vessel& v) { v.stepInterior(dt); });
-  const double tNew = t_ + dt;
-  forEachCoupler([&](Coupler& c) {
-    try {
-      c.solve(tNew, dt, vessels_);
-    } catch (const std::runtime_error& err) {  // EndSolveError, JunctionSolveError
-      throw SimulationError(fmt::format("{}, t = {:.6f} s: {}", c.describe(), tNew, err.what()));
+  const int workers = std::max(1, tbb::this_task_arena::max_concurrency());
+  if (workers != partitionedFor_) partition(workers);
+  // Phase 1: each vessel's outgoing invariants and interior (they touch only that vessel), and
+  // each 0D element's advance (it reads only end nodes, which phase 1 does not write).
+  tbb::parallel_for(std::size_t(0), chunks_.size(), [&](std::size_t w) {
+    for (int v : chunks_[w].vessels) {
+      vessels_[v].computeOutgoingInvariants(dt);
+      vessels_[v].stepInterior(dt);
     }
-  });
+    for (int c : chunks_[w].couplers) couplers_[c]->advance(t_, dt, vessels_);
+  }, tbb::static_partitioner());
+  // Phase 2: every end, from its invariant and its coupler's new state.
+  const double tNew = t_ + dt;
+  tbb::parallel_for(std::size_t(0), solveChunks_.size(), [&](std::size_t w) {
+    for (int ci : solveChunks_[w]) {
+      Coupler& c = *couplers_[ci];
+      try {
+        c.solve(tNew, dt, vessels_);
+      } catch (const std::runtime_error& err) {  // EndSolveError, JunctionSolveError
+        throw SimulationError(fmt::format("{}, t = {:.6f} s: {}", c.describe(), tNew, err.what()));
+      }
+    }
+  }, tbb::static_partitioner());
   t_ = tNew;
 }
 

@@ -59,10 +59,16 @@ class Network {
   const HeartCoupler* heart() const { return heart_; }
 
  private:
-  template <class F>
-  void forEachVessel(F&& f);
-  template <class F>
-  void forEachCoupler(F&& f);
+  /// Static, balanced partition of the step's work into one chunk per worker (rebuilt when the
+  /// worker count changes). Who computes what never changes the result: every item writes only
+  /// its own data.
+  struct Chunk {
+    std::vector<int> vessels, couplers;
+  };
+  void partition(int workers);
+  std::vector<Chunk> chunks_;
+  std::vector<std::vector<int>> solveChunks_;
+  int partitionedFor_ = 0;
 
   std::vector<solvers::Vessel> vessels_;
   std::vector<std::unique_ptr<Coupler>> couplers_;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <vector>
 #include <stdexcept>
 
 namespace hemoloop::physics {
@@ -19,6 +20,72 @@ constexpr std::array<double, 8> kGLw = {0.1012285362903763, 0.2223810344533745, 
 // Panels no wider than this in u = ln a: the integrand grows like e^{5u}, and 8 nodes on a
 // panel of 0.5 integrate it to ~1e-13 relative.
 constexpr double kPanelWidth = 0.5;
+
+/// G(u) = ∫_0^u √(10 e^{10v} + 1.5 e^{−1.5v}) dv by composite Gauss–Legendre: the venous law's
+/// Γ is √(K/ρ)·G(ln a), the same function for every vein.
+double venousGByQuadrature(double U) {
+  if (U == 0.0) return 0.0;
+  const int panels = std::max(1, static_cast<int>(std::ceil(std::abs(U) / kPanelWidth)));
+  const double h = U / panels;
+  double sum = 0.0;
+  for (int p = 0; p < panels; ++p) {
+    const double mid = (p + 0.5) * h;
+    double s = 0.0;
+    for (std::size_t k = 0; k < kGLx.size(); ++k) {
+      const double u = mid + 0.5 * h * kGLx[k];
+      s += kGLw[k] * std::sqrt(10.0 * std::exp(10.0 * u) + 1.5 * std::exp(-1.5 * u));
+    }
+    sum += 0.5 * h * s;
+  }
+  return sum;
+}
+
+/// G tabulated once on u ∈ [−kU, kU] (a from 0.05 to 20) with its exact derivative, evaluated by
+/// cubic Hermite interpolation: about 1e-12 relative (checked against the quadrature in the tests),
+/// at the cost of a log instead of ~16 exps. Outside the table: the quadrature.
+class VenousGTable {
+ public:
+  static constexpr double kU = 3.0;
+  static constexpr int kN = 24000;  // intervals (h = 2.5e-4); a node sits at u = 0
+  VenousGTable() : g_(kN + 1), d_(kN + 1) {
+    const double h = 2 * kU / kN;
+    // Integrate outwards from u = 0 so that every value carries the quadrature's accuracy.
+    const int mid = kN / 2;
+    g_[mid] = 0.0;
+    for (int k = mid + 1; k <= kN; ++k) g_[k] = g_[k - 1] + venousGByQuadratureBetween((k - 1 - mid) * h, (k - mid) * h);
+    for (int k = mid - 1; k >= 0; --k) g_[k] = g_[k + 1] - venousGByQuadratureBetween((k - mid) * h, (k + 1 - mid) * h);
+    for (int k = 0; k <= kN; ++k) {
+      const double u = (k - mid) * h;
+      d_[k] = std::sqrt(10.0 * std::exp(10.0 * u) + 1.5 * std::exp(-1.5 * u));
+    }
+  }
+  double operator()(double u) const {
+    if (!(std::abs(u) < kU)) return venousGByQuadrature(u);
+    const double h = 2 * kU / kN;
+    const double x = (u + kU) / h;
+    const int k = std::min(kN - 1, static_cast<int>(x));
+    const double t = x - k, t2 = t * t, t3 = t2 * t;
+    return (2 * t3 - 3 * t2 + 1) * g_[k] + (t3 - 2 * t2 + t) * h * d_[k] + (-2 * t3 + 3 * t2) * g_[k + 1] +
+           (t3 - t2) * h * d_[k + 1];
+  }
+
+ private:
+  static double venousGByQuadratureBetween(double u0, double u1) {
+    double s = 0.0;
+    const double mid = 0.5 * (u0 + u1), half = 0.5 * (u1 - u0);
+    for (std::size_t k = 0; k < kGLx.size(); ++k) {
+      const double u = mid + half * kGLx[k];
+      s += kGLw[k] * std::sqrt(10.0 * std::exp(10.0 * u) + 1.5 * std::exp(-1.5 * u));
+    }
+    return half * s;
+  }
+  std::vector<double> g_, d_;
+};
+
+const VenousGTable& venousG() {
+  static const VenousGTable table;  // thread-safe initialisation
+  return table;
+}
 
 }  // namespace
 
@@ -62,22 +129,8 @@ double TubeLaw::gamma(double A, const Wall& w, double rho, InvariantMode mode) c
   if (kind_ == LawKind::Artery || mode == InvariantMode::Paper) {
     return 4.0 * (waveSpeed(A, w, rho) - referenceWaveSpeed(w, rho));
   }
-  // Γ = ∫_0^{ln a} c(e^u) du, composite Gauss–Legendre.
-  const double U = std::log(A / w.A0);
-  if (U == 0.0) return 0.0;
-  const int panels = std::max(1, static_cast<int>(std::ceil(std::abs(U) / kPanelWidth)));
-  const double h = U / panels;
-  double sum = 0.0;
-  for (int p = 0; p < panels; ++p) {
-    const double mid = (p + 0.5) * h;
-    double s = 0.0;
-    for (std::size_t k = 0; k < kGLx.size(); ++k) {
-      const double a = std::exp(mid + 0.5 * h * kGLx[k]);
-      s += kGLw[k] * std::sqrt(apsiPrime(a));
-    }
-    sum += 0.5 * h * s;
-  }
-  return std::sqrt(w.K / rho) * sum;
+  // Γ = ∫_0^{ln a} c(e^u) du = √(K/ρ) G(ln a).
+  return std::sqrt(w.K / rho) * venousG()(std::log(A / w.A0));
 }
 
 double TubeLaw::dGammadA(double A, const Wall& w, double rho, InvariantMode mode) const {

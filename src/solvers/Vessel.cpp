@@ -44,6 +44,24 @@ Vessel::Vessel(const model::VesselSpec& spec, const model::Blood& blood, const m
   for (std::size_t i = 0; i < nn; ++i) fill(double(i) * dx_, wall_[i], dA0_[i], dK_[i]);
   for (std::size_t i = 0; i + 1 < nn; ++i) fill((double(i) + 0.5) * dx_, wallH_[i], dA0H_[i], dKH_[i]);
 
+  cN_.resize(nn);
+  cH_.resize(nn - 1);
+  auto coeff = [&](Coefficients& c, std::size_t i, const Wall& w, double dA0, double dK) {
+    c.invA0[i] = 1.0 / w.A0;
+    c.KA0r[i] = w.K * w.A0 / rho_;
+    c.Tk[i] = dK * w.A0 / rho_;
+    c.Ta[i] = w.K * dA0 / rho_;
+  };
+  for (std::size_t i = 0; i < nn; ++i) coeff(cN_, i, wall_[i], dA0_[i], dK_[i]);
+  for (std::size_t i = 0; i + 1 < nn; ++i) coeff(cH_, i, wallH_[i], dA0H_[i], dKH_[i]);
+  const bool vein = law_.kind() == physics::LawKind::Vein, sq = spec.frictionSqrtArea;
+  static constexpr Kernel kernels[8] = {
+      &Vessel::stepInteriorKernel<false, false, false>, &Vessel::stepInteriorKernel<false, false, true>,
+      &Vessel::stepInteriorKernel<false, true, false>,  &Vessel::stepInteriorKernel<false, true, true>,
+      &Vessel::stepInteriorKernel<true, false, false>,  &Vessel::stepInteriorKernel<true, false, true>,
+      &Vessel::stepInteriorKernel<true, true, false>,   &Vessel::stepInteriorKernel<true, true, true>};
+  kernel_ = kernels[(vein ? 4 : 0) + (tapered_ ? 2 : 0) + (sq ? 1 : 0)];
+
   A.resize(nn);
   Q.assign(nn, spec.initialFlow);
   for (std::size_t i = 0; i < nn; ++i) A[i] = wall_[i].A0;
@@ -119,31 +137,75 @@ void Vessel::computeOutgoingInvariants(double dt) {
   }
 }
 
-void Vessel::stepInterior(double dt) {
-  const int N = n_;
-  const double r = dt / dx_;
-  for (int i = 0; i <= N; ++i) {
-    G_[i] = flux(A[i], Q[i], wall_[i]);
-    S_[i] = tapered_ ? source(A[i], Q[i], wall_[i], dA0_[i], dK_[i]) : -friction_(A[i], Q[i], wall_[i].A0);
+namespace {
+
+/// Momentum flux G = Q²/A + B̃ and source S = −f + s_taper at one point, for one law, with the
+/// per-point coefficients of Vessel::Coefficients. The same expressions as TubeLaw::phi, psi,
+/// taperSource and Friction, with the exponents written out (no pow, one sqrt, two divisions)
+/// so the loops vectorise.
+template <bool Vein, bool Tapered, bool SqrtFriction>
+inline void fluxAndSource(double A, double Q, double invA0, double KA0r, double Tk, double Ta, double fc, double& G,
+                          double& S) {
+  const double a = A * invA0;
+  const double s = std::sqrt(a);
+  const double invS = 1.0 / s;
+  const double invA = invS * invS * invA0;  // 1/A = 1/(a A0): one division for both
+  double phi, psi = 0.0, phi1;
+  if constexpr (Vein) {
+    const double a2 = a * a, a4 = a2 * a2, a10 = a4 * a4 * a2;
+    phi = (10.0 / 11.0) * a10 * a - 3.0 * invS;
+    if constexpr (Tapered) psi = a10 - invS * invS * invS;  // a^10 − a^{-3/2}
+    phi1 = 10.0 / 11.0 - 3.0;
+  } else {
+    phi = a * s * (1.0 / 3.0);
+    if constexpr (Tapered) psi = s - 1.0;
+    phi1 = 1.0 / 3.0;
   }
-  // Half step at i + 1/2 (eq. 18).
-  for (int i = 0; i < N; ++i) {
-    // A averaged as a deviation from rest, so that A = A0(x) gives A0 at the half node exactly
-    // (A0 is quadratic in x for a linear radius taper); a second-order-small change to eq. 18.
-    const double ah = wallH_[i].A0 + 0.5 * ((A[i] - wall_[i].A0) + (A[i + 1] - wall_[i + 1].A0)) -
-                      0.5 * r * (Q[i + 1] - Q[i]);
-    const double qh = 0.5 * (Q[i] + Q[i + 1]) - 0.5 * r * (G_[i + 1] - G_[i]) + 0.25 * dt * (S_[i] + S_[i + 1]);
-    Ah_[i] = ah;
-    Qh_[i] = qh;
-    Gh_[i] = flux(ah, qh, wallH_[i]);
-    Sh_[i] = tapered_ ? source(ah, qh, wallH_[i], dA0H_[i], dKH_[i]) : -friction_(ah, qh, wallH_[i].A0);
-  }
-  // Full step at nodes 1 … N−1 (eq. 20).
-  for (int i = 1; i < N; ++i) {
-    A[i] -= r * (Qh_[i] - Qh_[i - 1]);
-    Q[i] += -r * (Gh_[i] - Gh_[i - 1]) + 0.5 * dt * (Sh_[i] + Sh_[i - 1]);
+  G = Q * Q * invA + KA0r * (phi - phi1);
+  double f = fc * Q * invA;
+  if constexpr (SqrtFriction) f *= s;
+  S = -f;
+  if constexpr (Tapered) {
+    const double dphi = phi1 - phi;
+    S -= Tk * (a * psi + dphi) + Ta * dphi;
   }
 }
+
+}  // namespace
+
+template <bool Vein, bool Tapered, bool SqrtFriction>
+void Vessel::stepInteriorKernel(double dt) {
+  const int N = n_;
+  const double r = dt / dx_;
+  const double fc = friction_.coefficient;
+  double* __restrict Gp = G_.data();
+  double* __restrict Sp = S_.data();
+  const double* __restrict Ap = A.data();
+  const double* __restrict Qp = Q.data();
+  for (int i = 0; i <= N; ++i)
+    fluxAndSource<Vein, Tapered, SqrtFriction>(Ap[i], Qp[i], cN_.invA0[i], cN_.KA0r[i], cN_.Tk[i], cN_.Ta[i], fc, Gp[i],
+                                               Sp[i]);
+  // Half step at i + 1/2 (eq. 18), A averaged as a deviation from rest so that A = A0(x) gives A0
+  // at the half node exactly (A0 is quadratic in x for a linear radius taper).
+  double* __restrict Qh = Qh_.data();
+  double* __restrict Gh = Gh_.data();
+  double* __restrict Sh = Sh_.data();
+  for (int i = 0; i < N; ++i) {
+    const double ah = wallH_[i].A0 + 0.5 * ((Ap[i] - wall_[i].A0) + (Ap[i + 1] - wall_[i + 1].A0)) - 0.5 * r * (Qp[i + 1] - Qp[i]);
+    const double qh = 0.5 * (Qp[i] + Qp[i + 1]) - 0.5 * r * (Gp[i + 1] - Gp[i]) + 0.25 * dt * (Sp[i] + Sp[i + 1]);
+    Qh[i] = qh;
+    fluxAndSource<Vein, Tapered, SqrtFriction>(ah, qh, cH_.invA0[i], cH_.KA0r[i], cH_.Tk[i], cH_.Ta[i], fc, Gh[i], Sh[i]);
+  }
+  // Full step at nodes 1 … N−1 (eq. 20).
+  double* __restrict Aw = A.data();
+  double* __restrict Qw = Q.data();
+  for (int i = 1; i < N; ++i) {
+    Aw[i] -= r * (Qh[i] - Qh[i - 1]);
+    Qw[i] += -r * (Gh[i] - Gh[i - 1]) + 0.5 * dt * (Sh[i] + Sh[i - 1]);
+  }
+}
+
+void Vessel::stepInterior(double dt) { (this->*kernel_)(dt); }
 
 double Vessel::volume() const {
   double s = 0.5 * (A.front() + A.back());

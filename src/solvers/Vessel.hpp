@@ -93,6 +93,17 @@ class Vessel {
     return -friction_(Ai, Qi, w.A0) + law_.taperSource(Ai, w, dA0, dK, rho_);
   }
 
+  /// Per-point coefficients of the interior kernel, computed once (structure of arrays).
+  struct Coefficients {
+    std::vector<double> invA0, KA0r, Tk, Ta;  ///< 1/A0, K·A0/ρ, K'·A0/ρ, K·A0'/ρ
+    void resize(std::size_t n) { invA0.resize(n), KA0r.resize(n), Tk.resize(n), Ta.resize(n); }
+  };
+  template <bool Vein, bool Tapered, bool SqrtFriction>
+  void stepInteriorKernel(double dt);
+  using Kernel = void (Vessel::*)(double);
+  Kernel kernel_ = nullptr;
+  Coefficients cN_, cH_;  ///< nodes, half nodes
+
   std::string id_, name_;
   physics::TubeLaw law_;
   physics::InvariantMode mode_;

@@ -16,6 +16,7 @@ bench: deps
 	cmake -S . -B $(BUILD) -DHEMOLOOP_BUILD_BENCH=ON
 	cmake --build $(BUILD) -j $(JOBS)
 	./$(BUILD)/hemoloop_bench
+	HEMOLOOP=$(BUILD)/hemoloop bench/whole_body.sh
 
 deps:
 	./scripts/install-deps.sh

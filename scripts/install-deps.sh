@@ -15,6 +15,7 @@ PKGS=(
   libgtest-dev libgmock-dev   # tests
   libbenchmark-dev      # kernels' benchmarks
   python3 python3-yaml  # model generation script, openBF YAML reading in tests
+  time                  # bench/whole_body.sh: peak resident memory
 )
 
 missing=()

@@ -40,7 +40,7 @@ void writeBedsCsv(const std::string& path, const coupling::CycleRecord& r, const
   f.put("bed,t_s,P_al_Pa,P_cp_Pa,P_vn_Pa,Q_al_m3_s,Q_cp_m3_s,Q_vn_m3_s\n");
   for (std::size_t b = 0; b < r.bedP.size(); ++b)
     for (std::size_t k = 0; k < r.samples(); ++k)
-      f.put(fmt::format("{},{:.10g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", ids[b], r.t[k], r.bedP[b][0][k],
+      f.put(fmt::format("{},{:.10g},{},{},{},{},{},{}\n", ids[b], r.t[k], r.bedP[b][0][k],
                         r.bedP[b][1][k], r.bedP[b][2][k], r.bedQ[b][0][k], r.bedQ[b][1][k], r.bedQ[b][2][k]));
   f.close();
 }
@@ -55,10 +55,10 @@ void writeHeartCsv(const std::string& path, const coupling::CycleRecord& r, cons
   f.put(h + "\n");
   for (std::size_t k = 0; k < r.samples(); ++k) {
     std::string row = fmt::format("{:.10g}", r.t[k]);
-    for (int c = 0; c < 4; ++c) row += fmt::format(",{:.17g}", r.chamberP[c][k]);
-    for (int c = 0; c < 4; ++c) row += fmt::format(",{:.17g}", r.chamberV[c][k]);
-    for (int c = 0; c < 4; ++c) row += fmt::format(",{:.17g}", r.valveQ[c][k]);
-    for (const auto& p : r.pulmonaryP) row += fmt::format(",{:.17g}", p[k]);
+    for (int c = 0; c < 4; ++c) row += fmt::format(",{}", r.chamberP[c][k]);
+    for (int c = 0; c < 4; ++c) row += fmt::format(",{}", r.chamberV[c][k]);
+    for (int c = 0; c < 4; ++c) row += fmt::format(",{}", r.valveQ[c][k]);
+    for (const auto& p : r.pulmonaryP) row += fmt::format(",{}", p[k]);
     f.put(row + "\n");
   }
   f.close();

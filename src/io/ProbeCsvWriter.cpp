@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cstring>
 #include <fmt/format.h>
+#include <iterator>
 
 namespace hemoloop::io {
 
@@ -19,12 +20,15 @@ ProbeCsvWriter::~ProbeCsvWriter() {
 }
 
 void ProbeCsvWriter::sample(double t, const std::vector<coupling::ProbeValue>& values) {
+  // fmt's shortest round-trip representation: the CSV reproduces the doubles exactly, and is
+  // several times faster to write than printf's %.17g.
+  fmt::memory_buffer buf;
   for (std::size_t i = 0; i < values.size(); ++i) {
     const auto& v = values[i];
-    // 17 significant digits: the CSV round-trips doubles exactly.
-    if (std::fprintf(f_, "%s,%.10g,%.17g,%.17g,%.17g\n", names_[i].c_str(), t, v.P, v.Q, v.A) < 0)
-      throw OutputError(fmt::format("writing {} failed: {}", path_, std::strerror(errno)));
+    fmt::format_to(std::back_inserter(buf), "{},{:.10g},{},{},{}\n", names_[i], t, v.P, v.Q, v.A);
   }
+  if (std::fwrite(buf.data(), 1, buf.size(), f_) != buf.size())
+    throw OutputError(fmt::format("writing {} failed: {}", path_, std::strerror(errno)));
 }
 
 void ProbeCsvWriter::close() {

@@ -47,6 +47,7 @@ Vessel::Vessel(const model::VesselSpec& spec, const model::Blood& blood, const m
   cN_.resize(nn);
   cH_.resize(nn - 1);
   auto coeff = [&](Coefficients& c, std::size_t i, const Wall& w, double dA0, double dK) {
+    c.A0[i] = w.A0;
     c.invA0[i] = 1.0 / w.A0;
     c.KA0r[i] = w.K * w.A0 / rho_;
     c.Tk[i] = dK * w.A0 / rho_;
@@ -150,24 +151,50 @@ inline void fluxAndSource(double A, double Q, double invA0, double KA0r, double 
   const double s = std::sqrt(a);
   const double invS = 1.0 / s;
   const double invA = invS * invS * invA0;  // 1/A = 1/(a A0): one division for both
-  double phi, psi = 0.0, phi1;
+  double dphi, apsi;                        // φ(1) − φ(a), a ψ(a)
   if constexpr (Vein) {
     const double a2 = a * a, a4 = a2 * a2, a10 = a4 * a4 * a2;
-    phi = (10.0 / 11.0) * a10 * a - 3.0 * invS;
-    if constexpr (Tapered) psi = a10 - invS * invS * invS;  // a^10 − a^{-3/2}
-    phi1 = 10.0 / 11.0 - 3.0;
+    dphi = (10.0 / 11.0 - 3.0) - ((10.0 / 11.0) * a10 * a - 3.0 * invS);
+    apsi = a10 * a - invS;  // a^11 − a^{-1/2}
   } else {
-    phi = a * s * (1.0 / 3.0);
-    if constexpr (Tapered) psi = s - 1.0;
-    phi1 = 1.0 / 3.0;
+    dphi = 1.0 / 3.0 - a * s * (1.0 / 3.0);
+    apsi = a * s - a;
   }
-  G = Q * Q * invA + KA0r * (phi - phi1);
+  G = Q * Q * invA - KA0r * dphi;
   double f = fc * Q * invA;
   if constexpr (SqrtFriction) f *= s;
-  S = -f;
-  if constexpr (Tapered) {
-    const double dphi = phi1 - phi;
-    S -= Tk * (a * psi + dphi) + Ta * dphi;
+  if constexpr (Tapered) S = -f - (Tk * (apsi + dphi) + Ta * dphi);
+  else {
+    (void)apsi, (void)Tk, (void)Ta;
+    S = -f;
+  }
+}
+
+/// Fluxes and sources at n points. restrict on parameters (GCC honours it there, not on local
+/// pointers) lets the loop vectorise without run-time alias checks.
+template <bool Vein, bool Tapered, bool SqrtFriction>
+void fluxesAndSources(int n, const double* __restrict A, const double* __restrict Q, const double* __restrict invA0,
+                      const double* __restrict KA0r, const double* __restrict Tk, const double* __restrict Ta, double fc,
+                      double* __restrict G, double* __restrict S) {
+  for (int i = 0; i < n; ++i) fluxAndSource<Vein, Tapered, SqrtFriction>(A[i], Q[i], invA0[i], KA0r[i], Tk[i], Ta[i], fc, G[i], S[i]);
+}
+
+/// Half step of eq. 18 (A as a deviation from rest).
+void halfStep(int n, double r, double dt, const double* __restrict A, const double* __restrict Q,
+              const double* __restrict G, const double* __restrict S, const double* __restrict nA0,
+              const double* __restrict hA0, double* __restrict Ah, double* __restrict Qh) {
+  for (int i = 0; i < n; ++i) {
+    Ah[i] = hA0[i] + 0.5 * ((A[i] - nA0[i]) + (A[i + 1] - nA0[i + 1])) - 0.5 * r * (Q[i + 1] - Q[i]);
+    Qh[i] = 0.5 * (Q[i] + Q[i + 1]) - 0.5 * r * (G[i + 1] - G[i]) + 0.25 * dt * (S[i] + S[i + 1]);
+  }
+}
+
+/// Full step of eq. 20 at nodes 1 … n−1.
+void fullStep(int n, double r, double dt, const double* __restrict Qh, const double* __restrict Gh,
+              const double* __restrict Sh, double* __restrict A, double* __restrict Q) {
+  for (int i = 1; i < n; ++i) {
+    A[i] -= r * (Qh[i] - Qh[i - 1]);
+    Q[i] += -r * (Gh[i] - Gh[i - 1]) + 0.5 * dt * (Sh[i] + Sh[i - 1]);
   }
 }
 
@@ -178,31 +205,15 @@ void Vessel::stepInteriorKernel(double dt) {
   const int N = n_;
   const double r = dt / dx_;
   const double fc = friction_.coefficient;
-  double* __restrict Gp = G_.data();
-  double* __restrict Sp = S_.data();
-  const double* __restrict Ap = A.data();
-  const double* __restrict Qp = Q.data();
-  for (int i = 0; i <= N; ++i)
-    fluxAndSource<Vein, Tapered, SqrtFriction>(Ap[i], Qp[i], cN_.invA0[i], cN_.KA0r[i], cN_.Tk[i], cN_.Ta[i], fc, Gp[i],
-                                               Sp[i]);
+  fluxesAndSources<Vein, Tapered, SqrtFriction>(N + 1, A.data(), Q.data(), cN_.invA0.data(), cN_.KA0r.data(), cN_.Tk.data(),
+                                                cN_.Ta.data(), fc, G_.data(), S_.data());
   // Half step at i + 1/2 (eq. 18), A averaged as a deviation from rest so that A = A0(x) gives A0
   // at the half node exactly (A0 is quadratic in x for a linear radius taper).
-  double* __restrict Qh = Qh_.data();
-  double* __restrict Gh = Gh_.data();
-  double* __restrict Sh = Sh_.data();
-  for (int i = 0; i < N; ++i) {
-    const double ah = wallH_[i].A0 + 0.5 * ((Ap[i] - wall_[i].A0) + (Ap[i + 1] - wall_[i + 1].A0)) - 0.5 * r * (Qp[i + 1] - Qp[i]);
-    const double qh = 0.5 * (Qp[i] + Qp[i + 1]) - 0.5 * r * (Gp[i + 1] - Gp[i]) + 0.25 * dt * (Sp[i] + Sp[i + 1]);
-    Qh[i] = qh;
-    fluxAndSource<Vein, Tapered, SqrtFriction>(ah, qh, cH_.invA0[i], cH_.KA0r[i], cH_.Tk[i], cH_.Ta[i], fc, Gh[i], Sh[i]);
-  }
+  halfStep(N, r, dt, A.data(), Q.data(), G_.data(), S_.data(), cN_.A0.data(), cH_.A0.data(), Ah_.data(), Qh_.data());
+  fluxesAndSources<Vein, Tapered, SqrtFriction>(N, Ah_.data(), Qh_.data(), cH_.invA0.data(), cH_.KA0r.data(), cH_.Tk.data(),
+                                                cH_.Ta.data(), fc, Gh_.data(), Sh_.data());
   // Full step at nodes 1 … N−1 (eq. 20).
-  double* __restrict Aw = A.data();
-  double* __restrict Qw = Q.data();
-  for (int i = 1; i < N; ++i) {
-    Aw[i] -= r * (Qh[i] - Qh[i - 1]);
-    Qw[i] += -r * (Gh[i] - Gh[i - 1]) + 0.5 * dt * (Sh[i] + Sh[i - 1]);
-  }
+  fullStep(N, r, dt, Qh_.data(), Gh_.data(), Sh_.data(), A.data(), Q.data());
 }
 
 void Vessel::stepInterior(double dt) { (this->*kernel_)(dt); }

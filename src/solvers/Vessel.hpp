@@ -95,8 +95,8 @@ class Vessel {
 
   /// Per-point coefficients of the interior kernel, computed once (structure of arrays).
   struct Coefficients {
-    std::vector<double> invA0, KA0r, Tk, Ta;  ///< 1/A0, K·A0/ρ, K'·A0/ρ, K·A0'/ρ
-    void resize(std::size_t n) { invA0.resize(n), KA0r.resize(n), Tk.resize(n), Ta.resize(n); }
+    std::vector<double> A0, invA0, KA0r, Tk, Ta;  ///< A0, 1/A0, K·A0/ρ, K'·A0/ρ, K·A0'/ρ
+    void resize(std::size_t n) { A0.resize(n), invA0.resize(n), KA0r.resize(n), Tk.resize(n), Ta.resize(n); }
   };
   template <bool Vein, bool Tapered, bool SqrtFriction>
   void stepInteriorKernel(double dt);

@@ -220,3 +220,18 @@ TEST(WholeBody, EveryParameterComesFromTheModelFile) {
   std::cout << "bed M4 mean inflow: " << base * 1e6 << " -> " << stiff * 1e6 << " ml/s\n";
   EXPECT_LT(stiff, 0.9 * base);
 }
+
+TEST(WholeBody, OptimisedCodeReachesThePreOptimisationPeriodicState) {
+  // tests/data/whole_body_pre_optimisation.json: the periodic state computed before the
+  // performance work (commit 6cf1b0b). Optimisations may change round-off, not results: every
+  // vessel's mean midpoint P and Q within 0.1 % (flows below 1 ml/s: within 1e-3 ml/s).
+  std::ifstream in(HEMOLOOP_SOURCE_DIR "/tests/data/whole_body_pre_optimisation.json");
+  const json ref = json::parse(in);
+  ASSERT_EQ(ref["cycles"].get<int>(), run().converged.cycles);
+  for (const auto& [id, v] : ref["vessels"].items()) {
+    const double p = vesselStat(id.c_str(), "P_mean_mmHg"), q = vesselStat(id.c_str(), "Q_mean_ml_s");
+    const double pr = v["P_mean_mmHg"].get<double>(), qr = v["Q_mean_ml_s"].get<double>();
+    EXPECT_NEAR(p, pr, 1e-3 * std::abs(pr)) << "vessel " << id;
+    EXPECT_NEAR(q, qr, std::max(1e-3 * std::abs(qr), 1e-3)) << "vessel " << id;
+  }
+}

@@ -1,0 +1,34 @@
+#include "cli/ValidateCommand.hpp"
+
+#include <fmt/format.h>
+#include <iostream>
+
+#include "coupling/Simulation.hpp"
+#include "model/ModelLoader.hpp"
+
+namespace hemoloop::cli {
+
+int validateCommand(const std::vector<std::string>& files) {
+  int bad = 0;
+  for (const auto& f : files) {
+    try {
+      const auto m = model::loadModelFile(f);
+      coupling::Simulation sim(m);  // grid, stable step, forced-step check
+      const auto lim = sim.network().stableStep(m.numerics.cfl);
+      std::cout << fmt::format("{}: valid: {} vessels, {} junctions, {} beds, {}, {} boundaries, {} probes; {} grid nodes, "
+                               "stable step {:.3g} s (limited by vessel '{}')\n",
+                               f, m.vessels.size(), m.junctions.size(), m.beds.size(), m.heart ? "a heart" : "no heart",
+                               m.boundaries.size(), m.probes.size(), sim.network().gridNodes(), lim.dt,
+                               m.vessels[lim.vessel].id);
+    } catch (const model::ModelError& e) {
+      std::cout << "error: " << e.what() << "\n";
+      ++bad;
+    } catch (const std::exception& e) {
+      std::cout << "error: " << f << ": " << e.what() << "\n";
+      ++bad;
+    }
+  }
+  return bad ? 1 : 0;
+}
+
+}  // namespace hemoloop::cli

@@ -34,6 +34,19 @@ target_link_libraries(hemoloop_lib PUBLIC nlohmann_json::nlohmann_json fmt::fmt 
   TBB::tbb yaml-cpp ${HDF5_C_LIBRARIES} Threads::Threads)
 target_compile_definitions(hemoloop_lib PUBLIC HEMOLOOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
+# --- HTML report (issue 7): the plotting library inlined into every DIR/report.html comes from
+# the npm registry (package.json; scripts/install-deps.sh runs `npm ci`). Only HtmlReport.cpp
+# sees its path.
+set(HEMOLOOP_PLOTTING_JS "${CMAKE_SOURCE_DIR}/node_modules/plotly.js-basic-dist-min/plotly-basic.min.js"
+  CACHE FILEPATH "plotly.js basic dist file inlined into report.html")
+if(NOT EXISTS "${HEMOLOOP_PLOTTING_JS}")
+  message(FATAL_ERROR "hemoloop: the report's plotting library is missing: ${HEMOLOOP_PLOTTING_JS}\n"
+    "Run scripts/install-deps.sh (it runs `npm ci` in ${CMAKE_SOURCE_DIR}), or pass -DHEMOLOOP_PLOTTING_JS=<plotly-basic.min.js>.")
+endif()
+set_property(SOURCE ${CMAKE_SOURCE_DIR}/src/io/HtmlReport.cpp APPEND PROPERTY
+  COMPILE_DEFINITIONS "HEMOLOOP_PLOTTING_JS=\"${HEMOLOOP_PLOTTING_JS}\"")
+# --- end HTML report ---
+
 add_executable(hemoloop ${CMAKE_SOURCE_DIR}/src/cli/main.cpp)
 target_link_libraries(hemoloop PRIVATE hemoloop_lib CLI11::CLI11)
 
@@ -55,6 +68,22 @@ if(HEMOLOOP_BUILD_TESTS)
   gtest_discover_tests(hemoloop_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-WholeBody.*" PROPERTIES TIMEOUT 900)
   add_test(NAME WholeBody COMMAND hemoloop_tests --gtest_filter=WholeBody.*)
   set_tests_properties(WholeBody PROPERTIES TIMEOUT 1800)
+  # --- HTML report browser test (issue 7): headless Chromium (Debian's) driven by playwright-core
+  # (npm) opens the report of a short run from file:// with networking disabled.
+  find_program(HEMOLOOP_NODE NAMES node nodejs)
+  find_program(HEMOLOOP_CHROMIUM NAMES chromium chromium-browser)
+  if(HEMOLOOP_NODE AND HEMOLOOP_CHROMIUM AND EXISTS "${CMAKE_SOURCE_DIR}/node_modules/playwright-core")
+    add_test(NAME report_browser COMMAND ${HEMOLOOP_NODE} ${CMAKE_SOURCE_DIR}/tests/report/report_browser_test.js
+      --hemoloop $<TARGET_FILE:hemoloop> --chromium ${HEMOLOOP_CHROMIUM}
+      --out ${CMAKE_BINARY_DIR}/test-output/report-browser)
+  else()
+    message(WARNING "hemoloop: node, chromium or node_modules/playwright-core missing: the report_browser test "
+      "will fail (run scripts/install-deps.sh)")
+    add_test(NAME report_browser COMMAND sh -c "echo 'report_browser: needs node, chromium and node_modules/playwright-core: run scripts/install-deps.sh'; exit 1")
+  endif()
+  # Serial: its whole-body run and its page-open timing do not share the cores with other tests.
+  set_tests_properties(report_browser PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  # --- end HTML report browser test ---
 endif()
 
 if(HEMOLOOP_BUILD_BENCH)

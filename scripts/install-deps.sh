@@ -17,6 +17,25 @@ PKGS=(
   python3 python3-yaml  # model generation script, openBF YAML reading in tests
   time                  # bench/whole_body.sh: peak resident memory
 )
+# --- HTML report (issue 7): the browser test's headless Chromium, and Node.js + npm for the
+# plotting library inlined into report.html and the test's driver (package.json, npm ci). A
+# Node.js that did not come from Debian (node and npm already on PATH) is used as it is.
+PKGS+=(chromium chromium-driver)
+command -v node >/dev/null 2>&1 || PKGS+=(nodejs)
+command -v npm >/dev/null 2>&1 || PKGS+=(npm)
+npm_deps() {
+  local root
+  root="$(cd "$(dirname "$0")/.." && pwd)"
+  if [ -f "$root/node_modules/plotly.js-basic-dist-min/plotly-basic.min.js" ] && [ -d "$root/node_modules/playwright-core" ] &&
+     [ "$root/node_modules/.package-lock.json" -nt "$root/package-lock.json" ]; then
+    echo "install-deps: npm packages present"
+    return
+  fi
+  echo "install-deps: npm ci in $root"
+  # The browser is Debian's chromium: playwright-core downloads none.
+  (cd "$root" && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --no-audit --no-fund --loglevel=error)
+}
+# --- end HTML report ---
 
 missing=()
 for p in "${PKGS[@]}"; do
@@ -27,6 +46,7 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#PKGS[@]} Debian packages present"
+  npm_deps  # HTML report (issue 7)
   exit 0
 fi
 
@@ -36,3 +56,4 @@ if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+npm_deps  # HTML report (issue 7)

@@ -10,6 +10,7 @@
 #include <tbb/global_control.h>
 
 #include "coupling/Simulation.hpp"
+#include "cli/ReportCommand.hpp"
 #include "cli/Summary.hpp"
 #include "io/CycleCsv.hpp"
 #include "io/Hdf5Results.hpp"
@@ -167,12 +168,14 @@ int runCommand(const RunOptions& opt) {
     io::writeJsonAtomically((fs::path(opt.out) / "summary.json").string(), summary);
     if (code != 0) {
       std::cerr << "\nerror: " << failure << "\n(results up to the failure are in " << opt.out << "/)\n";
+      writeRunReport(opt.out, opt.quiet);  // DIR/report.html of what there is; the exit code stays the run's
       return code;
     }
   } catch (const io::OutputError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 4;
   }
+  if (!writeRunReport(opt.out, opt.quiet)) return 4;  // DIR/report.html; a failure is printed, the results stay
   if (!opt.quiet) std::cerr << fmt::format("done: {}/probes.csv, {}/summary.json\n", opt.out, opt.out);
   return 0;
 }

@@ -3,7 +3,9 @@
 #include <iostream>
 
 #include "cli/CompareCommand.hpp"
+#include "cli/ReportCommand.hpp"
 #include "cli/RunCommand.hpp"
+#include "cli/ValidateCommand.hpp"
 #include "model/ModelLoader.hpp"
 #include "model/OpenBFImporter.hpp"
 
@@ -35,9 +37,25 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1e-6, 1.0));
   run->add_option("--duration", ro.duration, "Run for this simulated time [s] instead of cycles to convergence (fixed-length run).")
       ->check(CLI::PositiveNumber);
+  run->add_option("--cycles", ro.cycles, "Periodic run: at most this many cycles (overrides the model's run.cycles).")
+      ->check(CLI::PositiveNumber);
   run->add_flag("-q,--quiet", ro.quiet, "No progress line on stderr.");
 
+  std::string reportDir;
+  bool reportQuiet = false;
+  auto* rep = app.add_subcommand("report", "(Re)build DIR/report.html from a run's output directory (summary.json, results.h5,\n"
+                                           "the model file's layout, scaling.json if present): one self-contained page with\n"
+                                           "the run's summary and interactive figures. `hemoloop run` writes it too.");
+  rep->add_option("dir", reportDir, "A run's output directory")->required()->check(CLI::ExistingDirectory);
+  rep->add_flag("-q,--quiet", reportQuiet, "Print nothing but errors.");
+
   hemoloop::cli::CompareOptions co;
+  std::vector<std::string> validateFiles;
+  auto* val = app.add_subcommand("validate",
+                                 "Check model files without running them: every error at once (file, JSON path, vessel or\n"
+                                 "element, value, accepted range), then the grid and the stable time step. Exit 0 if all are valid.");
+  val->add_option("models", validateFiles, "model files (.json, or openBF .yaml)")->required();
+
   auto* cmp = app.add_subcommand("compare",
                                  "Error measures of one probe of a probes.csv against a reference CSV (Xiao et al. 2014 /\n"
                                  "Boileau et al. 2015): RMS, MAX, SYS, DIAS in %, pressure relative point by point,\n"
@@ -66,6 +84,8 @@ int main(int argc, char** argv) {
   }
   if (run->parsed()) return hemoloop::cli::runCommand(ro);
   if (cmp->parsed()) return hemoloop::cli::compareCommand(co);
+  if (val->parsed()) return hemoloop::cli::validateCommand(validateFiles);
+  if (rep->parsed()) return hemoloop::cli::reportCommand(reportDir, reportQuiet);
   if (bf->parsed()) {
     hemoloop::model::OpenBFImportOptions opt;
     opt.openbfV2 = bfV2;

@@ -1,0 +1,46 @@
+#include "cli/ReportCommand.hpp"
+
+#include <chrono>
+#include <filesystem>
+#include <fmt/format.h>
+#include <iostream>
+
+#include "io/HtmlReport.hpp"
+#include "io/ProbeCsvWriter.hpp"  // OutputError
+
+namespace hemoloop::cli {
+
+namespace {
+
+bool build(const std::string& dir, bool quiet) {
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    const auto r = io::writeHtmlReport(dir);
+    if (!quiet)
+      std::cerr << fmt::format("report: {} ({:.1f} MB, {:.1f} s)\n", r.path, double(r.bytes) / 1e6,
+                               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    return true;
+  } catch (const std::exception& e) {  // OutputError, or anything unexpected in the data
+    std::cerr << "error: the report " << (std::filesystem::path(dir) / "report.html").string()
+              << " could not be built: " << e.what() << "\n";
+    return false;
+  }
+}
+
+}  // namespace
+
+int reportCommand(const std::string& dir, bool quiet) {
+  if (!std::filesystem::exists(std::filesystem::path(dir) / "summary.json")) {
+    std::cerr << "error: " << dir << " is not a hemoloop run's output directory (it has no summary.json)\n";
+    return 2;
+  }
+  return build(dir, quiet) ? 0 : 4;
+}
+
+bool writeRunReport(const std::string& dir, bool quiet) {
+  if (build(dir, quiet)) return true;
+  std::cerr << "(the run's other results are in " << dir << "/; rebuild the report with `hemoloop report " << dir << "`)\n";
+  return false;
+}
+
+}  // namespace hemoloop::cli

@@ -1,0 +1,644 @@
+#include "io/ReportPage.hpp"
+
+namespace hemoloop::io::report_page {
+
+const char* const kStyle = R"CSS(
+:root { --ink:#1f2933; --muted:#5f6b7a; --line:#e3e8ee; --bg:#f4f6f9; --accent:#0d5c8a; --artery:#c62828;
+        --vein:#1e56a0; --portal:#7b3fa0; }
+* { box-sizing: border-box; }
+html { scroll-behavior: smooth; }
+body { margin:0; background:var(--bg); color:var(--ink);
+       font: 14px/1.5 system-ui, -apple-system, "Segoe UI", Roboto, "Helvetica Neue", "Liberation Sans", "DejaVu Sans", Arial, sans-serif; }
+.wrap { max-width: 1200px; margin: 0 auto; padding: 0 24px; }
+header.top { background: linear-gradient(135deg, #0a2740 0%, #0f4a72 60%, #13618f 100%); color:#fff; padding: 26px 0 22px; }
+header.top .eyebrow { font-size: 12px; letter-spacing: .12em; text-transform: uppercase; color:#9cc3e0; font-weight:600; }
+header.top h1 { font-size: 28px; line-height:1.2; margin: 4px 0 6px; font-weight: 650; }
+header.top .sub { color:#c9dcec; font-size: 13px; word-break: break-all; }
+.chips { margin: 10px 0 0; display:flex; flex-wrap:wrap; gap:6px; }
+.chip { display:inline-block; padding: 2px 10px; border-radius: 999px; font-size: 12px; font-weight: 600;
+        background: rgba(255,255,255,.14); border:1px solid rgba(255,255,255,.2); }
+.chip.ok { background:#2e7d32; border-color:#43a047; } .chip.bad { background:#b71c1c; border-color:#e53935; }
+.chip.warn { background:#9a6a00; border-color:#c99a2e; }
+.cards { display:grid; grid-template-columns: repeat(auto-fill, minmax(200px, 1fr)); gap: 10px; margin-top: 18px; }
+.card { background: rgba(255,255,255,.07); border:1px solid rgba(255,255,255,.16); border-radius: 8px; padding: 9px 12px; }
+.card .k { font-size: 11px; text-transform: uppercase; letter-spacing: .07em; color:#a9c8df; }
+.card .v { font-size: 18px; white-space: nowrap; font-weight: 650; margin-top: 1px; }
+.card .d { font-size: 12px; color:#c9dcec; }
+.errorbox { margin-top: 14px; background:#fff1f1; color:#7f1d1d; border:1px solid #f5b5b5; border-radius:8px; padding:10px 12px; }
+.notes { margin: 12px 0 0; padding-left: 18px; color:#c9dcec; font-size: 12.5px; }
+nav.toc { position: sticky; top: 0; z-index: 5; background: rgba(255,255,255,.96); border-bottom:1px solid var(--line);
+          backdrop-filter: blur(4px); }
+nav.toc .wrap { display:flex; gap: 4px 18px; flex-wrap: wrap; padding-top: 8px; padding-bottom: 8px; font-size: 13px; }
+nav.toc a { color: var(--accent); text-decoration: none; white-space: nowrap; }
+nav.toc a:hover { text-decoration: underline; }
+nav.toc a.na { color:#9aa5b1; }
+section.figure { background:#fff; border:1px solid var(--line); border-radius: 10px; padding: 18px 20px 14px; margin: 18px 0;
+                 box-shadow: 0 1px 2px rgba(16,42,67,.05); scroll-margin-top: 48px; }
+section.figure h2 { font-size: 17px; margin: 0 0 8px; font-weight: 650; }
+section.figure h2 .figno { color: var(--accent); }
+section.figure h2 .paper { color: var(--muted); font-size: 12.5px; font-weight: 500; margin-left: 6px; }
+.caption { color: var(--muted); font-size: 13px; margin: 10px 0 0; max-width: 110ch; }
+.caption b { color: var(--ink); font-weight: 600; }
+.na { border: 1px dashed #c5ced8; border-radius: 8px; padding: 22px; color: var(--muted); text-align:center; background:#fafbfc; }
+.notice { font-size: 12.5px; color:#7a5200; background:#fff8e6; border:1px solid #f3dfa6; border-radius:6px; padding:6px 10px; margin: 4px 0 8px; }
+.grid2 { display:grid; grid-template-columns: 1fr 1fr; gap: 10px; }
+.grid3 { display:grid; grid-template-columns: repeat(3, 1fr); gap: 10px; }
+@media (max-width: 900px) { .grid2, .grid3 { grid-template-columns: 1fr; } }
+.plot { height: 300px; min-width: 0; }
+.plot.tall { height: 340px; }
+.plot.wide { height: 420px; }
+.plot.square { height: 600px; }
+.heartgrid { display:grid; grid-template-columns: 2fr 1fr; gap: 14px; }
+@media (max-width: 900px) { .heartgrid { grid-template-columns: 1fr; } }
+.plot.short { height: 200px; }
+.plot.map { height: 540px; margin-top: 6px; }
+.controls { display:flex; flex-wrap: wrap; align-items: center; gap: 8px 14px; margin: 0 0 8px; font-size: 13px; }
+.controls label { color: var(--muted); }
+select, button { font: inherit; font-size: 13px; }
+select { padding: 4px 8px; border:1px solid #c5ced8; border-radius: 6px; background:#fff; max-width: 420px; }
+button { padding: 4px 12px; border:1px solid #0d5c8a; border-radius: 6px; background:#0d5c8a; color:#fff; cursor:pointer; }
+button.secondary { background:#fff; color:#0d5c8a; }
+.vinfo { color: var(--muted); font-size: 12.5px; }
+.bodymap { display:grid; grid-template-columns: minmax(300px, 380px) 1fr; gap: 20px; align-items: start; }
+@media (max-width: 900px) { .bodymap { grid-template-columns: 1fr; } }
+.mapbox { position: relative; background: radial-gradient(ellipse at 50% 40%, #fbfcfe 0%, #f1f4f8 100%); border:1px solid var(--line); border-radius: 8px; }
+.mapbox svg { display:block; width:100%; height: auto; }
+.mapbox polyline { fill: none; stroke-linecap: round; stroke-linejoin: round; cursor: pointer; }
+.mapbox polyline:hover, .mapbox polyline.sel { filter: drop-shadow(0 0 1.5px rgba(0,0,0,.55)); }
+.tooltip { position:absolute; pointer-events:none; background: rgba(20,33,46,.94); color:#fff; font-size: 12px; line-height:1.4;
+           padding: 6px 9px; border-radius: 6px; white-space: nowrap; display:none; z-index: 3; }
+.side h3 { font-size: 13px; margin: 0 0 6px; text-transform: uppercase; letter-spacing: .06em; color: var(--muted); }
+.legend { display:flex; flex-wrap: wrap; gap: 6px 16px; font-size: 13px; margin-bottom: 12px; }
+.legend span.sw { display:inline-block; width: 22px; height: 4px; border-radius: 2px; vertical-align: middle; margin-right: 6px; }
+.legend span.dot { display:inline-block; width: 10px; height: 10px; border-radius: 50%; vertical-align: middle; margin-right: 6px; }
+.timebar { display:flex; align-items:center; gap: 10px; margin: 8px 0 4px; }
+.timebar input[type=range] { flex: 1; accent-color: #0d5c8a; }
+.tlabel { font-variant-numeric: tabular-nums; min-width: 140px; font-size: 13px; }
+table.ref { border-collapse: collapse; width: 100%; font-size: 12.5px; margin-top: 10px; }
+table.ref th, table.ref td { border-bottom: 1px solid var(--line); padding: 5px 8px; text-align: left; vertical-align: top; }
+table.ref th { color: var(--muted); font-weight: 600; background:#f8fafc; }
+table.ref td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
+.st { font-size: 11px; font-weight: 700; padding: 1px 6px; border-radius: 4px; }
+.st.VERIFIED { background:#e3f4e6; color:#1b5e20; } .st.TEXTBOOK { background:#fff3d6; color:#7a5200; }
+.st.NOT_FOUND { background:#eceff1; color:#546e7a; }
+details.src summary { cursor: pointer; color: var(--accent); font-size: 12.5px; margin-top: 8px; }
+footer { color: var(--muted); font-size: 12px; padding: 18px 0 36px; }
+)CSS";
+
+const char* const kScript = R"JS(
+(function () {
+  'use strict';
+  var t0 = performance.now();
+  var D = JSON.parse(document.getElementById('report-data').textContent);
+  var S = D.summary || {};
+  var C = D.cycle;
+  var LAW = { artery: '#c62828', vein: '#1e56a0', portal: '#7b3fa0', unknown: '#7b8794' };
+  var FONT = { family: 'system-ui, -apple-system, "Segoe UI", Roboto, "Helvetica Neue", "Liberation Sans", "DejaVu Sans", Arial, sans-serif',
+               size: 12, color: '#1f2933' };
+  var CONFIG = { responsive: true, displaylogo: false, modeBarButtonsToRemove: ['select2d', 'lasso2d', 'autoScale2d'],
+                 toImageButtonOptions: { format: 'png', scale: 2 } };
+  var pending = [], states = {};
+
+  // ------------------------------------------------------------ helpers
+  function $(id) { return document.getElementById(id); }
+  function el(tag, attrs, html) {
+    var e = document.createElement(tag);
+    for (var k in (attrs || {})) e.setAttribute(k, attrs[k]);
+    if (html !== undefined) e.innerHTML = html;
+    return e;
+  }
+  function esc(s) { return String(s === undefined || s === null ? '' : s).replace(/[&<>"]/g, function (c) {
+    return { '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' }[c]; }); }
+  function num(v, d) {
+    if (v === null || v === undefined || !isFinite(v)) return '–';
+    return Number(v).toLocaleString('en-US', { minimumFractionDigits: d, maximumFractionDigits: d });
+  }
+  function sig(v, n) {
+    if (v === null || v === undefined || !isFinite(v)) return '–';
+    if (v === 0) return '0';
+    var d = Math.max(0, n - 1 - Math.floor(Math.log10(Math.abs(v))));
+    return num(v, Math.min(d, 6));
+  }
+  function short(v) { return v === null || v === undefined || !isFinite(v) ? '–' : String(Number(Number(v).toPrecision(3))); }
+  function logTicks(vals) {  // 1, 2, 5 x 10^k across the data, labelled as plain numbers
+    var lo = Math.min.apply(null, vals), hi = Math.max.apply(null, vals), tv = [], tt = [];
+    for (var k = Math.floor(Math.log10(lo)) - 1; k <= Math.ceil(Math.log10(hi)); k++)
+      [1, 2, 5].forEach(function (m) { var x = m * Math.pow(10, k); if (x >= lo / 2.2 && x <= hi * 2.2) { tv.push(x); tt.push(k < -3 || k > 4 ? x.toExponential(0) : String(Number(x.toPrecision(1)))); } });
+    return { tickvals: tv, ticktext: tt };
+  }
+  function axis(title, extra) {
+    return Object.assign({ title: { text: title, standoff: 8 }, gridcolor: '#e9edf2', zeroline: false, showline: true,
+                           linecolor: '#9aa5b1', ticks: 'outside', tickcolor: '#9aa5b1', ticklen: 4 }, extra || {});
+  }
+  function layout(extra) {
+    return Object.assign({ font: FONT, margin: { l: 64, r: 16, t: 34, b: 48 }, paper_bgcolor: '#fff', plot_bgcolor: '#fff',
+                           hovermode: 'x unified', hoverlabel: { font: { family: FONT.family, size: 12 } },
+                           legend: { orientation: 'h', x: 0, y: -0.22, font: { size: 11 } } }, extra || {});
+  }
+  function title(t) { return { text: t, x: 0.01, xanchor: 'left', font: { size: 13, color: '#1f2933' } }; }
+  function plot(id, traces, lay) {
+    var p = Plotly.newPlot($(id), traces, lay, CONFIG);
+    pending.push(p);
+    return p;
+  }
+  // Several panels in one Plotly figure (cheaper to draw than one figure each): panels are
+  // {traces, x, y, title, xaxis, yaxis} laid out in `cols` columns.
+  function subplots(panels, cols, extra) {
+    var rows = Math.ceil(panels.length / cols), gx = cols > 1 ? 0.085 : 0, gy = rows > 1 ? 0.2 : 0;
+    var w = (1 - gx * (cols - 1)) / cols, h = (1 - gy * (rows - 1)) / rows;
+    var lay = layout(extra), traces = [], ann = [];
+    panels.forEach(function (p, i) {
+      var r = Math.floor(i / cols), c = i % cols, sfx = i ? String(i + 1) : '';
+      var x0 = c * (w + gx), y1 = 1 - r * (h + gy);
+      lay['xaxis' + sfx] = axis(p.x, Object.assign({ domain: [x0, x0 + w], anchor: 'y' + sfx }, p.xaxis || {}));
+      lay['yaxis' + sfx] = axis(p.y, Object.assign({ domain: [y1 - h, y1], anchor: 'x' + sfx }, p.yaxis || {}));
+      if (p.title) ann.push({ text: p.title, xref: 'paper', yref: 'paper', x: x0, y: y1, xanchor: 'left', yanchor: 'bottom', yshift: 8,
+                              showarrow: false, font: { size: 13, color: '#1f2933' } });
+      p.traces.forEach(function (t) { t.xaxis = 'x' + sfx; t.yaxis = 'y' + sfx; traces.push(t); });
+    });
+    lay.annotations = (lay.annotations || []).concat(ann);
+    return { traces: traces, layout: lay };
+  }
+  function state(fig, s, msg) {
+    var sec = $('fig-' + fig);
+    if (!sec) return;
+    states[fig] = s;
+    sec.setAttribute('data-state', s);
+    var a = document.querySelector('nav.toc a[href="#fig-' + fig + '"]');
+    if (s !== 'rendered') {
+      var body = sec.querySelector('.figbody');
+      if (body) body.style.display = 'none';
+      sec.insertBefore(el('div', { 'class': 'na' }, esc(msg)), sec.querySelector('.caption'));
+      if (a) a.classList.add('na');
+    }
+  }
+  function notice(fig, msg) {
+    var sec = $('fig-' + fig), body = sec && sec.querySelector('.figbody');
+    if (body) body.parentNode.insertBefore(el('div', { 'class': 'notice' }, msg), body);
+  }
+  function captionAdd(fig, html) {
+    var c = $('fig-' + fig) && $('fig-' + fig).querySelector('.caption');
+    if (c) c.insertAdjacentHTML('beforeend', ' ' + html);
+  }
+  function vesselById() {
+    var m = {};
+    ((C && C.vessels) || []).forEach(function (v, i) { v.index = i; m[v.id] = v; });
+    return m;
+  }
+  var V = vesselById();
+  var T = C ? C.t : [];
+  var period = S.period_s || (T.length ? T[T.length - 1] : 1);
+  function label(v) { return v.id + ' ' + v.name; }
+  function palette(n) {  // a sequential palette, heart (dark red) to periphery (gold)
+    var stops = [[103, 0, 31], [178, 24, 43], [214, 96, 77], [244, 165, 130], [191, 129, 45], [140, 81, 10], [53, 151, 143], [1, 102, 94], [0, 60, 48]];
+    var out = [];
+    for (var i = 0; i < n; i++) {
+      var x = n === 1 ? 0 : i / (n - 1) * (stops.length - 1), k = Math.min(Math.floor(x), stops.length - 2), f = x - k;
+      var c = stops[k].map(function (a, j) { return Math.round(a + f * (stops[k + 1][j] - a)); });
+      out.push('rgb(' + c.join(',') + ')');
+    }
+    return out;
+  }
+  function mean(a) {  // trapezoid mean over one cycle
+    if (!a || a.length < 2) return a && a.length ? a[0] : NaN;
+    var s = 0; for (var i = 0; i < a.length - 1; i++) s += 0.5 * (a[i] + a[i + 1]) * (T[i + 1] - T[i]);
+    return s / (T[T.length - 1] - T[0]);
+  }
+  var timings = {};
+  function guard(fig, f) {
+    var t = performance.now();
+    try { f(); timings[fig] = Math.round(performance.now() - t); } catch (e) { console.error('report figure ' + fig + ': ' + (e && e.stack || e)); state(fig, 'error', 'This figure failed to draw: ' + e); }
+  }
+  var noCycle = S.cycles === undefined ? 'Not available for a fixed-length run: the waveforms of a cycle come from a periodic run (results.h5).'
+                                       : 'Not available: this run wrote no results.h5 (the last cycle of a periodic run).';
+
+  // ------------------------------------------------------------ header
+  function header() {
+    var h = $('summary');
+    var done = S.status === 'completed', conv = S.converged === true;
+    var chips = '<span class="chip ' + (done ? 'ok' : 'bad') + '">' + esc(S.status || 'unknown status') + '</span>';
+    if (S.cycles !== undefined)
+      chips += '<span class="chip ' + (conv ? 'ok' : 'warn') + '">' + (conv ? 'converged' : 'not converged') + '</span>';
+    chips += '<span class="chip">' + esc(S.coupling || '') + ' coupling</span>';
+    if (S.cycles === undefined) chips += '<span class="chip">fixed-length run</span>';
+    var J = D.J || [], cards = [];
+    function card(k, v, d) { cards.push('<div class="card"><div class="k">' + k + '</div><div class="v">' + v + '</div><div class="d">' + (d || '') + '</div></div>'); }
+    if (S.cycles !== undefined)
+      card('Cycles', esc(S.cycles), J.length ? 'last J<sub>' + (J.length + 1) + '</sub> = ' + sig(J[J.length - 1], 3) +
+           (S.tolerance !== undefined ? (conv ? ' &lt; ' : ' ≥ ') + 'tolerance ' + short(S.tolerance) : '') : 'no J (one cycle)');
+    card('Simulated', num(S.simulated_seconds, 3) + ' s', S.period_s ? 'period ' + num(S.period_s, 3) + ' s' : '');
+    card('Wall time', num(S.wall_seconds, 1) + ' s', S.wall_seconds_per_cycle ? num(S.wall_seconds_per_cycle, 2) + ' s per cycle' : '');
+    card('Grid', num(S.grid_nodes, 0) + ' nodes', S.time_step_s ? 'Δt = ' + sig(S.time_step_s * 1e6, 3) + ' µs · ' + num(S.time_steps, 0) + ' steps' : '');
+    card('Threads', esc(S.threads), 'Δt<sub>c</sub> = ' + sig((S.coupling_dt_s || 0) * 1e3, 2) + ' ms');
+    if (S.blood_volume_ml) {
+      var v0 = S.blood_volume_ml.start, v1 = S.blood_volume_ml.end;
+      card('Blood volume', num(v1, 1) + ' ml', 'start ' + num(v0, 1) + ' ml · change ' + (v1 - v0 >= 0 ? '+' : '−') + short(Math.abs(v1 - v0)) +
+           ' ml (' + (v1 - v0 >= 0 ? '+' : '−') + short(Math.abs((v1 - v0) / v0 * 100)) + ' %)');
+    }
+    if (S.cardiac_output_l_min !== undefined)
+      card('Cardiac output', num(S.cardiac_output_l_min, 2) + ' L/min', 'stroke volume ' + num(S.stroke_volume_ml, 1) + ' ml');
+    if (S.heart && S.heart.lv)
+      card('LV pressure', num(S.heart.lv.P_max_mmHg, 0) + ' / ' + num(S.heart.lv.P_min_mmHg, 0) + ' mmHg',
+           'EDV ' + num(S.heart.lv.V_max_ml, 0) + ' ml · ESV ' + num(S.heart.lv.V_min_ml, 0) + ' ml');
+    if (S.vessels && S.vessels['1'])
+      card('Aortic pressure', num(S.vessels['1'].P_max_mmHg, 0) + ' / ' + num(S.vessels['1'].P_min_mmHg, 0) + ' mmHg',
+           'mean ' + num(S.vessels['1'].P_mean_mmHg, 0) + ' mmHg (vessel 1, midpoint)');
+    if (S.pwv_mean_cm_s)
+      card('Pulse wave', num(S.pwv_mean_cm_s / 100, 2) + ' m/s', 'mean PWV · max transit ' + num(S.pwtt_max_s * 1000, 0) + ' ms');
+    var html = '<div class="eyebrow">hemoloop run report</div><h1>' + esc(S.model || 'model') + '</h1>' +
+      '<div class="sub">' + esc(S.model_file || '') + '<br>results: ' + esc(D.dir) + ' · report built ' + esc(D.generated || '') + '</div>' +
+      '<div class="chips">' + chips + '</div><div class="cards">' + cards.join('') + '</div>';
+    if (S.error) html += '<div class="errorbox"><b>The run failed:</b> ' + esc(S.error) + '</div>';
+    if (D.notes && D.notes.length) html += '<ul class="notes">' + D.notes.map(function (n) { return '<li>' + esc(n) + '</li>'; }).join('') + '</ul>';
+    h.innerHTML = html;
+  }
+
+  // ------------------------------------------------------------ Fig. 4: convergence
+  function convergence() {
+    var J = D.J || [];
+    if (S.cycles === undefined) return state('convergence', 'not-applicable', 'Not in this run: a fixed-length run has no cycles to converge.');
+    if (!J.length) return state('convergence', 'not-applicable', 'Only one cycle ran: J_k compares two consecutive cycles.');
+    var k = J.map(function (_, i) { return i + 2; });
+    var tr = [{ x: k, y: J, mode: 'lines+markers', name: 'J<sub>k</sub>', line: { color: '#0d5c8a', width: 2 }, marker: { size: 7 },
+                hovertemplate: 'k = %{x}<br>J<sub>k</sub> = %{y:.3e}<extra></extra>' }];
+    var shapes = [];
+    if (S.tolerance) {
+      tr.push({ x: [1.5, k[k.length - 1] + 0.5], y: [S.tolerance, S.tolerance], mode: 'lines', name: 'tolerance ' + short(S.tolerance),
+                line: { color: '#c62828', dash: 'dash', width: 1.5 }, hoverinfo: 'skip' });
+    }
+    plot('plot-convergence', tr, layout({ hovermode: 'closest', xaxis: axis('cycle k', { dtick: 1 }),
+      yaxis: axis('J<sub>k</sub> (eq. 26)', Object.assign({ type: 'log' }, logTicks(J.concat(S.tolerance ? [S.tolerance] : [])))), shapes: shapes,
+      legend: { x: 0.99, xanchor: 'right', y: 0.98, bgcolor: 'rgba(255,255,255,.8)' } }));
+    captionAdd('convergence', S.converged ? '<b>Converged after ' + S.cycles + ' cycles</b> (J<sub>' + (J.length + 1) + '</sub> = ' + sig(J[J.length - 1], 3) + ').'
+                                          : '<b>Not converged</b> within ' + S.cycles + ' cycles.');
+    state('convergence', 'rendered');
+  }
+
+  // ------------------------------------------------------------ Fig. 6: heart
+  function heart() {
+    var H = D.heart;
+    if (!C) return state('heart', 'unavailable', noCycle);
+    if (!H) return state('heart', 'not-applicable', 'Not in this model: it has no heart.');
+    var col = { ra: '#6fa8dc', rv: '#1e56a0', la: '#e89a9a', lv: '#c62828' };
+    var trP = [], trV = [];
+    H.chambers.forEach(function (c, i) {
+      trP.push({ x: T, y: H.P[i], mode: 'lines', name: c.toUpperCase(), line: { color: col[c], width: 2 },
+                 hovertemplate: '%{y:.1f} mmHg', legendgroup: c });
+      trV.push({ x: T, y: H.V[i], mode: 'lines', name: c.toUpperCase(), line: { color: col[c], width: 2 },
+                 hovertemplate: '%{y:.1f} ml', legendgroup: c, showlegend: false });
+    });
+    var f = subplots([{ traces: trP, x: 't in cycle [s]', y: 'P [mmHg]', title: 'Chamber pressure' },
+                      { traces: trV, x: 't in cycle [s]', y: 'V [ml]', title: 'Chamber volume' }], 2, { margin: { l: 60, r: 10, t: 34, b: 48 } });
+    plot('plot-heart', f.traces, f.layout);
+    var lv = H.chambers.indexOf('lv'), rv = H.chambers.indexOf('rv');
+    var loops = [{ x: H.V[lv], y: H.P[lv], mode: 'lines', name: 'LV', line: { color: col.lv, width: 2.5 }, text: T,
+                   hovertemplate: 'V %{x:.1f} ml<br>P %{y:.1f} mmHg<br>t %{text:.3f} s<extra>LV</extra>' },
+                 { x: H.V[rv], y: H.P[rv], mode: 'lines', name: 'RV', line: { color: col.rv, width: 1.5, dash: 'dot' }, text: T,
+                   hovertemplate: 'V %{x:.1f} ml<br>P %{y:.1f} mmHg<br>t %{text:.3f} s<extra>RV</extra>' }];
+    plot('plot-heart-PV', loops, layout({ title: title('Pressure–volume loops'), hovermode: 'closest', xaxis: axis('V [ml]'), yaxis: axis('P [mmHg]') }));
+    if (S.heart && S.heart.lv)
+      captionAdd('heart', 'This run: LV ' + num(S.heart.lv.P_max_mmHg, 0) + '/' + num(S.heart.lv.P_min_mmHg, 0) + ' mmHg, EDV ' +
+        num(S.heart.lv.V_max_ml, 0) + ' ml, ESV ' + num(S.heart.lv.V_min_ml, 0) + ' ml' +
+        (S.stroke_volume_ml ? ', stroke volume ' + num(S.stroke_volume_ml, 1) + ' ml, cardiac output ' + num(S.cardiac_output_l_min, 2) + ' L/min.' : '.'));
+    state('heart', 'rendered');
+  }
+
+  // ------------------------------------------------------------ Figs. 7, 8: waveforms along a path
+  function along(fig, ids, what) {
+    if (!C) return state(fig, 'unavailable', noCycle);
+    var have = ids.filter(function (id) { return V[id]; }), missing = ids.filter(function (id) { return !V[id]; });
+    if (!have.length) return state(fig, 'not-applicable', 'Not in this model: it has none of the ' + what + ' vessels ' + ids.join(', ') + ' of the whole-body model.');
+    var cols = palette(have.length), trQ = [], trP = [];
+    have.forEach(function (id, i) {
+      var v = V[id];
+      trQ.push({ x: T, y: v.Q[1], mode: 'lines', name: label(v), legendgroup: id, line: { color: cols[i], width: 1.8 }, hovertemplate: '%{y:.2f} ml/s' });
+      trP.push({ x: T, y: v.P[1], mode: 'lines', name: label(v), legendgroup: id, showlegend: false, line: { color: cols[i], width: 1.8 }, hovertemplate: '%{y:.1f} mmHg' });
+    });
+    var f = subplots([{ traces: trQ, x: 't in cycle [s]', y: 'Q [ml/s]', title: 'Flow at the midpoints' },
+                      { traces: trP, x: 't in cycle [s]', y: 'P [mmHg]', title: 'Pressure at the midpoints' }], 2,
+                     { margin: { l: 60, r: 10, t: 34, b: 48 }, legend: { orientation: 'h', x: 0, y: -0.2, font: { size: 11 } } });
+    plot('plot-' + fig, f.traces, f.layout);
+    if (missing.length) notice(fig, 'Not in this model: vessel' + (missing.length > 1 ? 's ' : ' ') + esc(missing.join(', ')) + '.');
+    state(fig, 'rendered');
+  }
+
+  // ------------------------------------------------------------ any vessel
+  var selectVessel = function () {};
+  function vessel() {
+    if (!C || !C.vessels.length) return state('vessel', 'unavailable', noCycle);
+    var sel = $('vessel-select');
+    var groups = { artery: 'Arteries', vein: 'Veins', portal: 'Portal veins', unknown: 'Other' };
+    Object.keys(groups).forEach(function (law) {
+      var vs = C.vessels.filter(function (v) { return (LAW[v.law] ? v.law : 'unknown') === law; });
+      if (!vs.length) return;
+      var g = el('optgroup', { label: groups[law] + ' (' + vs.length + ')' });
+      vs.forEach(function (v) { var o = el('option', { value: v.id }); o.textContent = label(v); g.appendChild(o); });
+      sel.appendChild(g);
+    });
+    var siteCol = ['#9aa5b1', '#0d5c8a', '#e07b39'], siteName = ['inlet', 'midpoint', 'outlet'];
+    function draw(id) {
+      var v = V[id];
+      var trP = [], trQ = [];
+      for (var s = 0; s < 3; s++) {
+        var w = s === 1 ? 2.2 : 1.4;
+        trP.push({ x: T, y: v.P[s], mode: 'lines', name: siteName[s], legendgroup: siteName[s], line: { color: siteCol[s], width: w }, hovertemplate: '%{y:.2f} mmHg' });
+        trQ.push({ x: T, y: v.Q[s], mode: 'lines', name: siteName[s], legendgroup: siteName[s], line: { color: siteCol[s], width: w }, hovertemplate: '%{y:.3f} ml/s', showlegend: false });
+      }
+      var color = LAW[v.law] || LAW.unknown;
+      var f = subplots([{ traces: trP, x: 't in cycle [s]', y: 'P [mmHg]', title: 'Pressure' },
+                        { traces: trQ, x: 't in cycle [s]', y: 'Q [ml/s]', title: 'Flow (positive inlet → outlet)' }], 2,
+                       { margin: { l: 60, r: 10, t: 34, b: 48 } });
+      pending.push(Plotly.react($('plot-vessel'), f.traces, f.layout, CONFIG));
+      var st = (S.vessels || {})[id] || {};
+      $('vessel-info').innerHTML = '<span style="color:' + color + ';font-weight:700">●</span> ' + esc(v.law) +
+        ' · mean Q ' + sig(st.Q_mean_ml_s !== undefined ? st.Q_mean_ml_s : mean(v.Q[1]), 3) + ' ml/s · P ' +
+        num(st.P_min_mmHg, 1) + '–' + num(st.P_max_mmHg, 1) + ' mmHg (midpoint)' +
+        ((S.pulse_wave || {})[id] ? ' · pulse transit ' + num(S.pulse_wave[id].pwtt_s * 1000, 0) + ' ms, PWV ' + num(S.pulse_wave[id].pwv_cm_s / 100, 2) + ' m/s' : '');
+    }
+    selectVessel = function (id) { if (V[id]) { sel.value = id; draw(id); } };
+    sel.addEventListener('change', function () { draw(sel.value); });
+    var first = V['1'] ? '1' : C.vessels[0].id;
+    sel.value = first;
+    draw(first);
+    state('vessel', 'rendered');
+  }
+
+  // ------------------------------------------------------------ Fig. 9: mean flows
+  function meanflow() {
+    var ids = (D.figures && D.figures.fig9) || [];
+    var ref = D.reference || {}, rows = ref.rows || [];
+    var sv = S.vessels || {};
+    var simOf = function (id) { return sv[id] ? sv[id].Q_mean_ml_s : (V[id] ? mean(V[id].Q[1]) : undefined); };
+    var have = ids.filter(function (id) { return simOf(id) !== undefined; });
+    if (!Object.keys(sv).length && !C) return state('meanflow', 'unavailable', noCycle);
+    if (!have.length) return state('meanflow', 'not-applicable', 'Not in this model: it has none of the Fig. 9 vessels (' + ids.join(', ') + ') of the whole-body model.');
+    var rank = { VERIFIED: 0, TEXTBOOK: 1 };
+    function best(id) {
+      var c = rows.filter(function (r) { return r.ids.indexOf(id) >= 0 && r.value_ml_s !== null; });
+      c.sort(function (a, b) { return (rank[a.status] !== undefined ? rank[a.status] : 9) - (rank[b.status] !== undefined ? rank[b.status] : 9); });
+      return c[0];
+    }
+    var names = have.map(function (id) { var n = sv[id] ? sv[id].name : V[id].name; return id + ' ' + n; });
+    var sim = have.map(simOf);
+    var simCol = have.map(function (id) { return LAW[(V[id] || {}).law] || '#52606d'; });
+    var traces = [{ type: 'bar', name: 'hemoloop (cycle mean at the midpoint)', x: names, y: sim, marker: { color: simCol, opacity: 0.9 },
+                    hovertemplate: '%{x}<br>hemoloop: %{y:.1f} ml/s<extra></extra>' }];
+    if (ref.available) {
+      var rv = [], lo = [], hi = [], txt = [];
+      have.forEach(function (id) {
+        var r = best(id);
+        if (!r) { rv.push(null); lo.push(0); hi.push(0); txt.push(''); return; }
+        rv.push(r.value_ml_s);
+        var up = 0, dn = 0;
+        if (r.high_ml_s !== undefined) { up = r.high_ml_s - r.value_ml_s; dn = r.value_ml_s - r.low_ml_s; }
+        else if (r.sd_ml_s !== null) { up = dn = r.sd_ml_s; }
+        hi.push(up); lo.push(dn);
+        txt.push(r.status + (r.approximate ? ', approximate' : '') + '<br>' + esc(r.source).slice(0, 90));
+      });
+      traces.push({ type: 'bar', name: 'literature (± SD or range)', x: names, y: rv, text: txt, textposition: 'none',
+                    marker: { color: '#d9c27a', line: { color: '#8a6d1f', width: 1 } },
+                    error_y: { type: 'data', symmetric: false, array: hi, arrayminus: lo, color: '#6b5417', thickness: 1.2, width: 4 },
+                    hovertemplate: '%{x}<br>literature: %{y:.1f} ml/s<br>%{text}<extra></extra>' });
+    }
+    var ann = [];
+    if (ref.available) traces[1].y.forEach(function (y, i) {
+      if (y === null) ann.push({ x: names[i], y: sim[i], yanchor: 'bottom', xshift: 14, text: 'no literature<br>value', showarrow: false,
+                                 font: { size: 10, color: '#7b8794' } });
+    });
+    plot('plot-meanflow', traces, layout({ annotations: ann, barmode: 'group', bargap: 0.25, hovermode: 'closest', xaxis: axis('', { tickangle: -30 }),
+      yaxis: axis('mean flow [ml/s]', { type: $('meanflow-log') && $('meanflow-log').checked ? 'log' : 'linear' }),
+      legend: { orientation: 'h', x: 0, y: 1.12 }, margin: { l: 64, r: 16, t: 40, b: 120 } }));
+    $('meanflow-log').addEventListener('change', function (e) {
+      Plotly.relayout($('plot-meanflow'), { 'yaxis.type': e.target.checked ? 'log' : 'linear' });
+    });
+    if (!ref.available) notice('meanflow', 'Literature values not shown: ' + esc(ref.note || ('no file at ' + ref.path)) + '.');
+    else {
+      var t = '<table class="ref"><thead><tr><th>vessel</th><th>quantity</th><th class="num">hemoloop [ml/s]</th><th class="num">literature [ml/s]</th><th>status</th><th>source</th></tr></thead><tbody>';
+      rows.forEach(function (r) {
+        var s = r.ids.map(function (id) { var x = simOf(id); return x === undefined ? '–' : sig(x, 3); }).join(' / ');
+        t += '<tr><td>' + esc(r.ids.join('/')) + ' ' + esc(r.vessel) + '</td><td>' + esc(r.quantity) + '</td><td class="num">' + s +
+             '</td><td class="num">' + (r.value_text ? esc(r.value_text) : (r.value_ml_s !== null ? sig(r.value_ml_s, 3) : '–')) +
+             (r.sd_ml_s !== null ? ' ± ' + sig(r.sd_ml_s, 2) : '') + '</td><td><span class="st ' + esc(r.status) + '">' + esc(r.status) +
+             '</span></td><td title="' + esc(r.notes) + '">' + esc(r.source) + '</td></tr>';
+      });
+      t += '</tbody></table>';
+      $('meanflow-table').innerHTML = '<details class="src"><summary>All literature rows (' + rows.length + ') and their sources: ' + esc(ref.path) + '</summary>' + t + '</details>';
+    }
+    state('meanflow', 'rendered');
+  }
+
+  // ------------------------------------------------------------ Figs. 5, 15: body map
+  function bodymap() {
+    var L = D.layout;
+    if (!L) return state('bodymap', 'not-applicable', 'Not in this model: its model file has no "layout" block (2D coordinates of the vessels).');
+    var svgNS = 'http://www.w3.org/2000/svg';
+    var pts = [];
+    Object.keys(L.vessels).forEach(function (id) { L.vessels[id].forEach(function (p) { pts.push(p); }); });
+    var x0, y0, w, h;
+    if (L.canvas) { x0 = 0; y0 = 0; w = L.canvas[0]; h = L.canvas[1]; }
+    else {
+      var xs = pts.map(function (p) { return p[0]; }), ys = pts.map(function (p) { return p[1]; });
+      x0 = Math.min.apply(null, xs); y0 = Math.min.apply(null, ys); w = Math.max.apply(null, xs) - x0; h = Math.max.apply(null, ys) - y0;
+      var m = 0.05 * Math.max(w, h); x0 -= m; y0 -= m; w += 2 * m; h += 2 * m;
+    }
+    var svg = document.createElementNS(svgNS, 'svg');
+    svg.setAttribute('viewBox', [x0, y0, w, h].join(' '));
+    svg.setAttribute('id', 'bodymap-svg');
+    svg.setAttribute('role', 'img');
+    svg.setAttribute('aria-label', 'schematic body map of the vessel network');
+    var box = $('bodymap-box');
+    box.appendChild(svg);
+    var tip = el('div', { 'class': 'tooltip' });
+    box.appendChild(tip);
+    var order = { vein: 0, portal: 1, unknown: 2, artery: 3 };
+    var lines = [];
+    var ids = Object.keys(L.vessels);
+    ids.sort(function (a, b) { return (order[(V[a] || {}).law] || 0) - (order[(V[b] || {}).law] || 0); });
+    var qmaxAll = 0;
+    ids.forEach(function (id) {
+      var v = V[id];
+      var pl = document.createElementNS(svgNS, 'polyline');
+      pl.setAttribute('points', L.vessels[id].map(function (p) { return p[0] + ',' + p[1]; }).join(' '));
+      pl.setAttribute('vector-effect', 'non-scaling-stroke');
+      pl.setAttribute('data-id', id);
+      var law = v ? (LAW[v.law] ? v.law : 'unknown') : 'unknown';
+      pl.setAttribute('stroke', LAW[law]);
+      pl.setAttribute('stroke-width', '2');
+      svg.appendChild(pl);
+      var q = v ? v.Q[1] : null, qm = 0;
+      if (q) q.forEach(function (x) { qm = Math.max(qm, Math.abs(x)); });
+      qmaxAll = Math.max(qmaxAll, qm);
+      lines.push({ id: id, el: pl, v: v, q: q, qmax: qm });
+    });
+    var beds = [];
+    var bedQ = {};
+    ((C && C.beds) || []).forEach(function (b) { bedQ[b.id] = b.Q; });
+    var bedMax = 0;
+    Object.keys(bedQ).forEach(function (k) { bedQ[k].forEach(function (x) { bedMax = Math.max(bedMax, Math.abs(x)); }); });
+    Object.keys(L.beds || {}).forEach(function (id) {
+      var c = document.createElementNS(svgNS, 'circle'), p = L.beds[id];
+      c.setAttribute('cx', p[0]); c.setAttribute('cy', p[1]); c.setAttribute('r', 1.2);
+      c.setAttribute('fill', '#8d99a6'); c.setAttribute('fill-opacity', '0.55'); c.setAttribute('stroke', '#52606d'); c.setAttribute('stroke-width', '0.25');
+      c.setAttribute('data-bed', id);
+      var b = (S.beds || {})[id];
+      var t = document.createElementNS(svgNS, 'title');
+      t.textContent = 'bed ' + id + (b ? ' ' + b.name + ': mean ' + sig(b.Q_mean_ml_s, 3) + ' ml/s' : '');
+      c.appendChild(t);
+      svg.appendChild(c);
+      beds.push({ id: id, el: c, q: bedQ[id] });
+    });
+    var heartEl = null, H = D.heart;
+    if (L.heart) {
+      heartEl = document.createElementNS(svgNS, 'path');
+      heartEl.setAttribute('d', 'M0,1.6 C-3.2,-0.8 -1.8,-3.4 0,-1.8 C1.8,-3.4 3.2,-0.8 0,1.6 Z');
+      heartEl.setAttribute('fill', '#b71c1c'); heartEl.setAttribute('stroke', '#5f0f0f'); heartEl.setAttribute('stroke-width', '0.2');
+      heartEl.setAttribute('transform', 'translate(' + L.heart[0] + ',' + L.heart[1] + ') scale(1.5)');
+      heartEl.setAttribute('id', 'bodymap-heart');
+      var ht = document.createElementNS(svgNS, 'title'); ht.textContent = 'heart'; heartEl.appendChild(ht);
+      svg.appendChild(heartEl);
+    }
+    var nF = T.length, frame = 0, mode = 'relative', hovered = null;
+    var slider = $('bodymap-slider'), tl = $('bodymap-time');
+    function widthOf(ln, k) {
+      if (!ln.q) return 1.5;
+      var a = Math.abs(ln.q[k]);
+      if (mode === 'relative') return 0.8 + 5.2 * (ln.qmax > 0 ? a / ln.qmax : 0);
+      return 0.6 + 13 * Math.sqrt(qmaxAll > 0 ? a / qmaxAll : 0);
+    }
+    function tipHtml(ln, k) {
+      var v = ln.v;
+      if (!v) return '<b>' + esc(ln.id) + '</b> (no results)';
+      return '<b>' + esc(label(v)) + '</b> · ' + esc(v.law) + '<br>Q = ' + sig(v.Q[1][k], 3) + ' ml/s · P = ' + num(v.P[1][k], 1) +
+             ' mmHg<br>at t = ' + num(T[k], 3) + ' s (midpoint) · mean Q ' + sig(((S.vessels || {})[v.id] || {}).Q_mean_ml_s, 3) + ' ml/s';
+    }
+    function setFrame(k) {
+      frame = k;
+      lines.forEach(function (ln) {
+        ln.el.setAttribute('stroke-width', widthOf(ln, k).toFixed(2));
+        var rev = ln.q && ln.q[k] < -0.02 * ln.qmax;
+        if (rev) ln.el.setAttribute('stroke-dasharray', '3 2'); else ln.el.removeAttribute('stroke-dasharray');
+      });
+      beds.forEach(function (b) {
+        if (b.q && bedMax > 0) b.el.setAttribute('r', (0.5 + 2.2 * Math.sqrt(Math.abs(b.q[k]) / bedMax)).toFixed(2));
+      });
+      if (heartEl && H) {
+        var lv = H.chambers.indexOf('lv'), rv = H.chambers.indexOf('rv');
+        var vol = H.V[lv][k] + H.V[rv][k], vmax = 0;
+        for (var i = 0; i < nF; i++) vmax = Math.max(vmax, H.V[lv][i] + H.V[rv][i]);
+        heartEl.setAttribute('transform', 'translate(' + L.heart[0] + ',' + L.heart[1] + ') scale(' + (1.1 + 0.8 * vol / vmax).toFixed(3) + ')');
+      }
+      if (nF) tl.textContent = 't = ' + num(T[k], 3) + ' s of ' + num(period, 3) + ' s';
+      slider.value = k;
+      if (hovered) tip.innerHTML = tipHtml(hovered, k);
+      if (traceReady) Plotly.relayout($('plot-bodymap-trace'), { 'shapes[0].x0': T[k], 'shapes[0].x1': T[k] });
+    }
+    lines.forEach(function (ln) {
+      ln.el.addEventListener('mousemove', function (e) {
+        hovered = ln;
+        var r = box.getBoundingClientRect();
+        tip.style.display = 'block';
+        tip.innerHTML = tipHtml(ln, frame);
+        var x = e.clientX - r.left + 14, y = e.clientY - r.top + 12;
+        if (x + tip.offsetWidth > r.width) x = e.clientX - r.left - tip.offsetWidth - 10;
+        tip.style.left = x + 'px'; tip.style.top = y + 'px';
+      });
+      ln.el.addEventListener('mouseleave', function () { hovered = null; tip.style.display = 'none'; });
+      ln.el.addEventListener('click', function () { if (ln.v) { showTrace(ln.v); selectVessel(ln.v.id); } });
+    });
+    var traceReady = false, selEl = null;
+    function showTrace(v) {
+      if (selEl) selEl.classList.remove('sel');
+      lines.forEach(function (ln) { if (ln.v === v) { selEl = ln.el; ln.el.classList.add('sel'); } });
+      var c = LAW[v.law] || LAW.unknown;
+      var p = Plotly.react($('plot-bodymap-trace'), [
+        { x: T, y: v.Q[1], mode: 'lines', name: 'flow', line: { color: c, width: 2 }, hovertemplate: '%{y:.2f} ml/s' },
+        { x: T, y: v.P[1], mode: 'lines', name: 'pressure', xaxis: 'x2', yaxis: 'y2', line: { color: '#52606d', width: 1.6 }, hovertemplate: '%{y:.1f} mmHg' }],
+        layout({ title: title(esc(label(v)) + ' · midpoint (click another vessel)'), hovermode: 'x', margin: { l: 60, r: 12, t: 30, b: 40 }, showlegend: false,
+          xaxis: axis('', { anchor: 'y', matches: 'x2', showticklabels: false }), yaxis: axis('Q [ml/s]', { anchor: 'x', domain: [0.53, 1] }),
+          xaxis2: axis('t in cycle [s]', { anchor: 'y2' }), yaxis2: axis('P [mmHg]', { anchor: 'x2', domain: [0, 0.45] }),
+          shapes: [{ type: 'line', xref: 'x', yref: 'paper', x0: T[frame], x1: T[frame], y0: 0, y1: 1, line: { color: '#0d5c8a', width: 1.5, dash: 'dot' } }] }), CONFIG);
+      p.then(function () { traceReady = true; });
+      return p;
+    }
+    if (!C) {
+      $('bodymap-controls').style.display = 'none';
+      $('plot-bodymap-trace').style.display = 'none';
+      notice('bodymap', 'No cycle in this run (no results.h5): the map is drawn without flow.');
+      state('bodymap', 'rendered');
+      return;
+    }
+    slider.max = nF - 1;
+    slider.addEventListener('input', function () { stop(); setFrame(+slider.value); });
+    $('bodymap-mode').addEventListener('change', function (e) { mode = e.target.value; setFrame(frame); });
+    var playing = false, last = 0, tsim = 0, btn = $('bodymap-play');
+    function stop() { playing = false; btn.textContent = '▶ Play'; }
+    function step(ts) {
+      if (!playing) return;
+      var speed = +$('bodymap-speed').value;
+      if (last) tsim = (tsim + (ts - last) / 1000 * speed) % period;
+      last = ts;
+      var k = 0;
+      while (k < nF - 1 && T[k + 1] <= tsim) k++;
+      if (k !== frame) setFrame(k);
+      requestAnimationFrame(step);
+    }
+    btn.addEventListener('click', function () {
+      if (playing) return stop();
+      playing = true; last = 0; tsim = T[frame]; btn.textContent = '❚❚ Pause';
+      requestAnimationFrame(step);
+    });
+    var root = V[D.aorta] || V['1'] || C.vessels[0];
+    pending.push(showTrace(root));
+    setFrame(0);
+    state('bodymap', 'rendered');
+  }
+
+  // ------------------------------------------------------------ Figs. 10, 13, 14: scaling
+  function scaling() {
+    if (!$('fig-scaling')) return;
+    var sc = D.scaling;
+    if (!sc || !sc.schedulers.length) return state('scaling', 'unavailable', 'scaling.json holds no per-scheduler arrays of p.');
+    var cols = ['#0d5c8a', '#c62828', '#2e7d32', '#9a6a00', '#7b3fa0', '#00838f', '#5d4037'];
+    var pmax = 1;
+    sc.schedulers.forEach(function (s) { s.p.forEach(function (p) { if (p > pmax) pmax = p; }); });
+    var panels = [];
+    function panel(key, ytitle, ideal, fmt) {
+      var tr = sc.schedulers.map(function (s, i) {
+        return s[key] ? { x: s.p, y: s[key], mode: 'lines+markers', name: s.name, legendgroup: s.name, showlegend: !panels.length,
+                          line: { color: cols[i % cols.length], width: 2 }, marker: { size: 7 }, hovertemplate: s.name + ': %{y:' + fmt + '}<extra></extra>' } : null;
+      }).filter(function (t) { return t; });
+      if (ideal) tr.push({ x: [1, pmax], y: ideal, mode: 'lines', name: 'ideal', legendgroup: 'ideal', showlegend: key === 'S',
+                           line: { color: '#9aa5b1', dash: 'dot', width: 1.2 }, hoverinfo: 'skip' });
+      panels.push({ traces: tr, x: 'cores p', y: ytitle, title: ytitle, xaxis: { dtick: pmax <= 16 ? 1 : undefined } });
+    }
+    panel('S', 'speed-up S', [1, pmax], '.2f');
+    panel('E', 'efficiency E = S/p', [1, 1], '.3f');
+    panel('C_Loss', 'C<sub>Loss</sub> [%]', null, '.2f');
+    panel('C_Var', 'C<sub>Var</sub> [%]', null, '.2f');
+    var f = subplots(panels, 2, { margin: { l: 60, r: 10, t: 34, b: 48 }, legend: { orientation: 'h', x: 0, y: -0.12 } });
+    plot('plot-scaling', f.traces, f.layout);
+    var meta = Object.keys(sc.meta || {}).map(function (k) { return esc(k) + ': ' + esc(sc.meta[k]); }).join(' · ');
+    captionAdd('scaling', 'From ' + esc(sc.file) + (meta ? ' (' + meta + ')' : '') + '.' +
+      (sc.schedulers.some(function (s) { return s.E_derived; }) ? ' E computed as S/p where the file gives none.' : ''));
+    state('scaling', 'rendered');
+  }
+
+  // ------------------------------------------------------------ go
+  header();
+  guard('convergence', convergence);
+  guard('bodymap', bodymap);
+  guard('heart', heart);
+  guard('aorta', function () { along('aorta', D.figures.aorta, 'aortic'); });
+  guard('portal', function () { along('portal', D.figures.portal, 'portal'); });
+  guard('vessel', vessel);
+  guard('meanflow', meanflow);
+  guard('scaling', scaling);
+  Promise.all(pending).then(function () {
+    // openMs: from the start of navigation to every figure drawn; scriptMs: this script's share.
+    window.hemoloopReport = { ready: true, openMs: performance.now(), scriptStartMs: t0, scriptMs: performance.now() - t0, states: states, timings: timings };
+    document.body.setAttribute('data-ready', 'true');
+  }, function (e) { console.error('report: a plot failed: ' + e); });
+})();
+)JS";
+
+}  // namespace hemoloop::io::report_page

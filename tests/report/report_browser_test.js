@@ -1,0 +1,200 @@
+#!/usr/bin/env node
+// Browser test of DIR/report.html (issue 7), run by ctest as `report_browser`.
+//
+// 1. `hemoloop run --cycles 2` of the built-in whole-body model (a short periodic run: results.h5
+//    and one J_k), which writes DIR/report.html; then a scaling.json fixture is added and
+//    `hemoloop report DIR` rebuilds the page; 2. `hemoloop run` of the CCA benchmark (no heart,
+//    no layout). Headless Chromium (Debian's /usr/bin/chromium, driven by playwright-core) opens
+//    each report from a file:// URL with networking disabled (offline context, every non-file
+//    request aborted, background networking switched off) and checks: every figure rendered with
+//    data (or, for the CCA, "not in this model"), no console errors, no network request, moving
+//    the time slider changes the body map, the page's size and open time. Screenshots go to the
+//    output directory.
+//
+//   node tests/report/report_browser_test.js --hemoloop build/hemoloop --out DIR [--chromium PATH]
+// Environment: HEMOLOOP_REPORT_OPEN_LIMIT_MS (default 2000), HEMOLOOP_REPORT_SIZE_LIMIT_MB (10).
+'use strict';
+
+const { chromium } = require('playwright-core');
+const { spawnSync } = require('child_process');
+const fs = require('fs');
+const path = require('path');
+const os = require('os');
+
+function arg(name, def) {
+  const i = process.argv.indexOf('--' + name);
+  return i > 0 && i + 1 < process.argv.length ? process.argv[i + 1] : def;
+}
+const repo = path.resolve(__dirname, '..', '..');
+const hemoloop = path.resolve(arg('hemoloop', path.join(repo, 'build', 'hemoloop')));
+const out = path.resolve(arg('out', path.join(os.tmpdir(), 'hemoloop-report-browser')));
+const chromiumPath = arg('chromium', '/usr/bin/chromium');
+const openLimitMs = Number(process.env.HEMOLOOP_REPORT_OPEN_LIMIT_MS || 2000);
+const sizeLimitMB = Number(process.env.HEMOLOOP_REPORT_SIZE_LIMIT_MB || 10);
+
+let passed = 0, failed = 0;
+function check(ok, what, detail) {
+  if (ok) passed++; else failed++;
+  console.log((ok ? 'ok     ' : 'FAILED ') + what + (detail !== undefined ? ': ' + detail : ''));
+  return ok;
+}
+
+function hemo(args, what) {
+  const t = Date.now();
+  const r = spawnSync(hemoloop, args, { encoding: 'utf8', timeout: 240000 });
+  const s = ((Date.now() - t) / 1000).toFixed(1);
+  check(r.status === 0, what + ' exits 0', 'exit ' + r.status + ' in ' + s + ' s' + (r.status === 0 ? '' : '\n' + r.stdout + r.stderr));
+  return r.status === 0;
+}
+
+// A scaling run's results, as the scaling command is to write them (per scheduler, arrays over p).
+const scalingFixture = {
+  model: 'whole_body', cycles: 1, note: 'fixture written by the browser test',
+  schedulers: {
+    sjf: { p: [1, 2, 4, 8, 16], S: [1, 1.95, 3.8, 7.1, 12.9], E: [1, 0.975, 0.95, 0.8875, 0.806], C_Loss: [0, 1.2, 2.9, 6.1, 11.5], C_Var: [0, 0.8, 2.1, 4.4, 8.2] },
+    lpt: { p: [1, 2, 4, 8, 16], S: [1, 1.97, 3.88, 7.4, 13.8], E: [1, 0.985, 0.97, 0.925, 0.8625], C_Loss: [0, 0.6, 1.7, 3.9, 7.6], C_Var: [0, 0.4, 1.2, 2.8, 5.3] },
+  },
+};
+
+async function openReport(context, file, name) {
+  const page = await context.newPage();
+  const network = [];
+  await page.route('**/*', (route) => {
+    const url = route.request().url();
+    if (url.startsWith('file:') || url.startsWith('data:') || url.startsWith('blob:')) return route.continue();
+    network.push(url);
+    return route.abort();
+  });
+  const errors = [];
+  page.on('console', (m) => { if (m.type() === 'error') errors.push('console.error: ' + m.text()); });
+  page.on('pageerror', (e) => errors.push('uncaught: ' + e.message));
+  page.on('requestfailed', (r) => { if (!r.url().startsWith('file:')) network.push(r.url()); });
+  await page.goto('file://' + file, { waitUntil: 'load' });
+  let ready = null;
+  try {
+    await page.waitForFunction(() => window.hemoloopReport && window.hemoloopReport.ready, null, { timeout: 30000 });
+    ready = await page.evaluate(() => window.hemoloopReport);
+  } catch (e) {
+    errors.push('the report never signalled that its figures were drawn: ' + e.message);
+  }
+  check(ready !== null, name + ': the page draws its figures', ready ? 'open ' + Math.round(ready.openMs) + ' ms, figures ' + JSON.stringify(ready.timings) : undefined);
+  return { page, errors, network, ready };
+}
+
+// Every figure section: its state and how many data points each of its plots holds.
+function figures(page) {
+  return page.evaluate(() => Array.from(document.querySelectorAll('section.figure')).map((s) => ({
+    id: s.getAttribute('data-figure'),
+    state: s.getAttribute('data-state'),
+    na: (s.querySelector('.na') || {}).textContent || '',
+    plots: Array.from(s.querySelectorAll('.js-plotly-plot')).map((p) => ({
+      id: p.id,
+      points: (p.data || []).reduce((n, t) => n + ((t.y || []).filter((v) => v !== null && isFinite(v)).length), 0),
+      svg: p.querySelectorAll('.main-svg').length,
+    })),
+  })));
+}
+
+async function main() {
+  fs.rmSync(out, { recursive: true, force: true });
+  fs.mkdirSync(out, { recursive: true });
+  const wb = path.join(out, 'whole-body'), cca = path.join(out, 'cca');
+
+  // ---- the runs
+  if (!hemo(['run', '--cycles', '2', '--out', wb, '-q'], 'hemoloop run --cycles 2 (whole-body model)')) return;
+  check(fs.existsSync(path.join(wb, 'report.html')), 'hemoloop run writes DIR/report.html');
+  fs.writeFileSync(path.join(wb, 'scaling.json'), JSON.stringify(scalingFixture, null, 1));
+  if (!hemo(['report', wb, '-q'], 'hemoloop report DIR (with a scaling.json)')) return;
+  if (!hemo(['run', path.join(repo, 'models', 'benchmarks', 'cca.json'), '--out', cca, '-q'], 'hemoloop run of the CCA benchmark')) return;
+
+  const html = fs.readFileSync(path.join(wb, 'report.html'), 'utf8');
+  const mb = html.length / 1e6;
+  check(mb < sizeLimitMB, 'whole-body report.html under ' + sizeLimitMB + ' MB', mb.toFixed(2) + ' MB');
+  check(!/<script[^>]*\bsrc\s*=/i.test(html) && !/<link\b/i.test(html), 'no external scripts or style sheets');
+
+  // ---- the browser: a fresh profile, offline, with background networking off
+  const userData = fs.mkdtempSync(path.join(os.tmpdir(), 'hemoloop-chromium-'));
+  const context = await chromium.launchPersistentContext(userData, {
+    executablePath: chromiumPath, headless: true, offline: true, viewport: { width: 1280, height: 900 }, deviceScaleFactor: 1,
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
+           '--disable-sync', '--no-first-run', '--disable-default-apps'],
+  });
+  try {
+    // -- whole body
+    const r = await openReport(context, path.join(wb, 'report.html'), 'whole-body');
+    const figs = await figures(r.page);
+    const expected = ['convergence', 'bodymap', 'heart', 'aorta', 'portal', 'vessel', 'meanflow', 'scaling'];
+    check(expected.every((id) => figs.some((f) => f.id === id)), 'whole-body: every figure section is present', figs.map((f) => f.id).join(', '));
+    for (const f of figs) {
+      const empty = f.plots.filter((p) => p.points === 0 || p.svg === 0).map((p) => p.id);
+      check(f.state === 'rendered' && f.plots.length > 0 && empty.length === 0, 'whole-body: figure ' + f.id + ' rendered with data',
+            f.state + ', ' + f.plots.length + ' plots, ' + f.plots.map((p) => p.points).join('/') + ' points' + (empty.length ? ', empty: ' + empty : '') + (f.na ? ' (' + f.na + ')' : ''));
+    }
+    const nVessels = await r.page.evaluate(() => JSON.parse(document.getElementById('report-data').textContent).cycle.vessels.length);
+    const options = await r.page.$$eval('#vessel-select option', (o) => o.length);
+    check(options === nVessels && nVessels > 100, 'whole-body: the vessel list holds every vessel', options + ' of ' + nVessels);
+    const q1 = () => r.page.evaluate(() => document.getElementById('plot-vessel').data[4].y.slice(0, 50).join(','));
+    const before63 = await q1();
+    await r.page.selectOption('#vessel-select', '63');
+    const after63 = await q1();
+    const n63 = await r.page.evaluate(() => document.getElementById('plot-vessel').data[4].y.length);
+    check(before63 !== after63 && n63 > 100, 'whole-body: choosing vessel 63 in the list redraws the vessel figure', n63 + ' samples');
+
+    // the time slider moves the body map
+    const lines = await r.page.$$eval('#bodymap-svg polyline', (p) => p.length);
+    check(lines > 100, 'whole-body: the body map draws the vessels', lines + ' polylines');
+    const before = await r.page.$$eval('#bodymap-svg polyline', (p) => p.map((e) => e.getAttribute('stroke-width')));
+    const t0 = await r.page.textContent('#bodymap-time');
+    await r.page.locator('#fig-bodymap').scrollIntoViewIfNeeded();
+    const box = await r.page.locator('#bodymap-slider').boundingBox();
+    await r.page.mouse.move(box.x + 4, box.y + box.height / 2);
+    await r.page.mouse.down();
+    await r.page.mouse.move(box.x + box.width * 0.18, box.y + box.height / 2, { steps: 8 });
+    await r.page.mouse.up();
+    const after = await r.page.$$eval('#bodymap-svg polyline', (p) => p.map((e) => e.getAttribute('stroke-width')));
+    const t1 = await r.page.textContent('#bodymap-time');
+    const changed = before.filter((w, i) => w !== after[i]).length;
+    check(t1 !== t0 && changed > lines / 4, 'whole-body: moving the time slider changes the body map',
+          t0 + ' -> ' + t1 + ', ' + changed + ' of ' + lines + ' vessels changed width');
+    await r.page.addStyleTag({ content: 'nav.toc { position: static !important; }' });  // not over the element shot
+    await r.page.locator('#fig-bodymap').screenshot({ path: path.join(out, 'bodymap.png') });
+    await r.page.screenshot({ path: path.join(out, 'report-whole-body.png'), fullPage: true });
+
+    // open time of a fresh load
+    const p2 = await context.newPage();
+    await p2.goto('file://' + path.join(wb, 'report.html'), { waitUntil: 'load' });
+    await p2.waitForFunction(() => window.hemoloopReport && window.hemoloopReport.ready, null, { timeout: 30000 });
+    const open2 = await p2.evaluate(() => window.hemoloopReport.openMs);
+    const openMs = Math.min(r.ready ? r.ready.openMs : Infinity, open2);
+    check(openMs < openLimitMs, 'whole-body: the report opens (every figure drawn) in under ' + openLimitMs + ' ms',
+          Math.round(openMs) + ' ms (best of 2 loads: ' + Math.round(r.ready ? r.ready.openMs : NaN) + ', ' + Math.round(open2) + ')');
+    check(r.errors.length === 0, 'whole-body: no console errors', r.errors.join('\n'));
+    check(r.network.length === 0, 'whole-body: no network requests', r.network.join(', '));
+    await p2.close();
+    await r.page.close();
+
+    // -- CCA: no heart, no layout, none of the whole-body figures' vessels
+    const c = await openReport(context, path.join(cca, 'report.html'), 'cca');
+    const cf = await figures(c.page);
+    const want = { convergence: 'rendered', vessel: 'rendered', heart: 'not-applicable', bodymap: 'not-applicable',
+                   aorta: 'not-applicable', portal: 'not-applicable', meanflow: 'not-applicable' };
+    for (const [id, st] of Object.entries(want)) {
+      const f = cf.find((x) => x.id === id) || {};
+      check(f.state === st && (st !== 'not-applicable' || /not in this model/i.test(f.na)), 'cca: figure ' + id + ' is ' + st, f.state + (f.na ? ' (' + f.na + ')' : ''));
+    }
+    check(!cf.some((f) => f.id === 'scaling'), 'cca: no scaling section without scaling.json');
+    await c.page.screenshot({ path: path.join(out, 'report-cca.png'), fullPage: true });
+    check(c.errors.length === 0, 'cca: no console errors', c.errors.join('\n'));
+    check(c.network.length === 0, 'cca: no network requests', c.network.join(', '));
+    await c.page.close();
+  } finally {
+    await context.close();
+    fs.rmSync(userData, { recursive: true, force: true });
+  }
+  console.log('screenshots: ' + path.join(out, 'report-whole-body.png') + ', ' + path.join(out, 'bodymap.png') + ', ' + path.join(out, 'report-cca.png'));
+}
+
+main().catch((e) => { check(false, 'the browser test ran to its end', e && e.stack || e); }).finally(() => {
+  console.log(passed + ' passed, ' + failed + ' failed');
+  process.exit(failed === 0 && passed > 0 ? 0 : 1);
+});

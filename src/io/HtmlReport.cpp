@@ -74,7 +74,7 @@ const Figure kFigures[] = {
      "Flow and pressure at the midpoints of the portal system over the last cycle: the mesenteric (59), splenic (60) and "
      "gastric (62) portal veins, the hepatic portal vein (61, 63) and the hepatic veins (64, 65) of the whole-body model."},
     {"vessel", "Any vessel", "",
-     R"(<div class="controls"><label for="vessel-select">vessel</label><select id="vessel-select"></select><span class="vinfo" id="vessel-info"></span></div>
+     R"(<div class="controls"><label for="vessel-select" id="vessel-select-label">vessel</label><select id="vessel-select"></select><span class="vinfo" id="vessel-info"></span></div>
 <div id="plot-vessel" class="plot"></div>)",
      "Pressure and flow at the inlet, midpoint and outlet of the chosen vessel over the last cycle (choose it in the list, or "
      "click it on the body map). Flow is positive from inlet to outlet; a vein's inlet is its distal end."},

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <fstream>
 #include <hdf5.h>
+#include <array>
 #include <map>
 #include <set>
 #include <sstream>
@@ -174,6 +175,8 @@ struct ModelInfo {
   std::map<std::string, std::string> law, name;
   json layout;  // null when absent
   std::string aorta;
+  bool heart = false;
+  std::vector<std::string> ids;  ///< the vessels, in file order
 };
 
 ModelInfo readModel(const std::string& path) {
@@ -204,11 +207,12 @@ ModelInfo readModel(const std::string& path) {
     for (const auto& v : m["vessels"]) {
       if (!v.is_object() || !v.contains("id")) continue;
       const std::string id = idString(v["id"]);
+      mi.ids.push_back(id);
       mi.law[id] = v.value("law", std::string("artery"));
       mi.name[id] = v.value("name", id);
     }
-  if (m.contains("heart") && m["heart"].is_object() && m["heart"].contains("aorta"))
-    mi.aorta = idString(m["heart"]["aorta"]);
+  mi.heart = m.contains("heart") && m["heart"].is_object();
+  if (mi.heart && m["heart"].contains("aorta")) mi.aorta = idString(m["heart"]["aorta"]);
   if (m.contains("layout") && m["layout"].is_object()) {
     const auto& L = m["layout"];
     json layout = {{"vessels", json::object()}, {"beds", json::object()}, {"heart", nullptr}, {"canvas", nullptr}};
@@ -235,6 +239,50 @@ ModelInfo readModel(const std::string& path) {
     if (!layout["vessels"].empty()) mi.layout = layout;
   }
   return mi;
+}
+
+/// probes.csv (probe,t_s,P_Pa,Q_m3_s,A_m2, one row per probe per output time) as decimated
+/// series per probe, for a run without results.h5 (a fixed-length run).
+json readProbes(const std::string& path, const json& probeInfo, std::size_t maxSamples) {
+  std::ifstream in(path);
+  if (!in) return nullptr;
+  std::vector<std::string> order;
+  std::map<std::string, std::array<std::vector<double>, 3>> series;  // t, P, Q
+  std::string line;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (header) {
+      header = false;
+      if (line.rfind("probe,t_s,P_Pa,Q_m3_s", 0) != 0) return nullptr;
+      continue;
+    }
+    const auto c1 = line.find(','), c2 = line.find(',', c1 + 1), c3 = line.find(',', c2 + 1), c4 = line.find(',', c3 + 1);
+    if (c4 == std::string::npos) continue;
+    const std::string name = line.substr(0, c1);
+    auto it = series.find(name);
+    if (it == series.end()) it = series.emplace(name, std::array<std::vector<double>, 3>{}).first, order.push_back(name);
+    it->second[0].push_back(std::strtod(line.c_str() + c1 + 1, nullptr));
+    it->second[1].push_back(std::strtod(line.c_str() + c2 + 1, nullptr));
+    it->second[2].push_back(std::strtod(line.c_str() + c3 + 1, nullptr));
+  }
+  if (order.empty()) return nullptr;
+  const auto& t0 = series[order[0]][0];
+  const std::size_t stride = decimationStride(t0.size(), maxSamples);
+  json out = {{"t", compactSeries(decimate(t0, stride), 1.0, 6)}, {"samples_full", t0.size()}, {"stride", stride},
+              {"series", json::array()}};
+  for (const auto& name : order) {
+    const auto& s = series[name];
+    if (s[0].size() != t0.size()) continue;  // not on the common time grid
+    json p = {{"name", name}, {"P", compactSeries(decimate(s[1], stride), 1 / kMmHg, 4)},
+              {"Q", compactSeries(decimate(s[2], stride), 1 / kMl, 4)}};
+    if (probeInfo.is_object() && probeInfo.contains(name) && probeInfo[name].is_object()) {
+      p["vessel"] = probeInfo[name].value("vessel", std::string());
+      if (probeInfo[name].contains("x_m")) p["x_cm"] = probeInfo[name]["x_m"].get<double>() * 100;
+    }
+    out["series"].push_back(p);
+  }
+  return out;
 }
 
 }  // namespace
@@ -454,6 +502,9 @@ json collectReportData(const std::string& dirIn, const ReportDataOptions& opt) {
   d["layout"] = mi.layout;
   if (mi.read && mi.layout.is_null()) d["notes"].push_back("the model file has no layout block: no body map");
   d["aorta"] = mi.aorta;
+  // What the model has, for the figures a run without results.h5 cannot draw: "not in this
+  // model" or "not in this run". Null when the model file could not be read.
+  d["model"] = mi.read ? json{{"vessels", mi.ids}, {"heart", mi.heart}} : json(nullptr);
 
   // The cycle from results.h5.
   const fs::path h5 = dir / "results.h5";
@@ -525,9 +576,12 @@ json collectReportData(const std::string& dirIn, const ReportDataOptions& opt) {
     if (r.has("convergence/J")) d["J"] = r.numbers("convergence/J");
     d["cycle"] = cyc;
   } else {
+    // A fixed-length run: its probes over the whole run, from probes.csv.
+    d["probes"] = readProbes((dir / "probes.csv").string(), summary.value("probes", json::object()), 1001);
     const bool periodic = summary.contains("cycles");
     d["notes"].push_back(periodic ? "no results.h5 (the run did not finish its cycles): no waveforms of the last cycle"
-                                  : "a fixed-length run (no results.h5): the waveform figures need a periodic run");
+                                  : "a fixed-length run (no results.h5): the cycle figures need a periodic run; the probes "
+                                    "of probes.csv are shown instead");
   }
 
   // Fig. 9: the literature next to the run's cycle means.

@@ -31,7 +31,7 @@ nav.toc { position: sticky; top: 0; z-index: 5; background: rgba(255,255,255,.96
 nav.toc .wrap { display:flex; gap: 4px 18px; flex-wrap: wrap; padding-top: 8px; padding-bottom: 8px; font-size: 13px; }
 nav.toc a { color: var(--accent); text-decoration: none; white-space: nowrap; }
 nav.toc a:hover { text-decoration: underline; }
-nav.toc a.na { color:#9aa5b1; }
+nav.toc a.off { color:#9aa5b1; }
 section.figure { background:#fff; border:1px solid var(--line); border-radius: 10px; padding: 18px 20px 14px; margin: 18px 0;
                  box-shadow: 0 1px 2px rgba(16,42,67,.05); scroll-margin-top: 48px; }
 section.figure h2 { font-size: 17px; margin: 0 0 8px; font-weight: 650; }
@@ -169,7 +169,7 @@ const char* const kScript = R"JS(
       var body = sec.querySelector('.figbody');
       if (body) body.style.display = 'none';
       sec.insertBefore(el('div', { 'class': 'na' }, esc(msg)), sec.querySelector('.caption'));
-      if (a) a.classList.add('na');
+      if (a) a.classList.add('off');
     }
   }
   function notice(fig, msg) {
@@ -186,6 +186,11 @@ const char* const kScript = R"JS(
     return m;
   }
   var V = vesselById();
+  // Whether the model has a vessel / a heart, from the run's cycle or else the model file
+  // (undefined when neither says).
+  var M = D.model;
+  function inModel(id) { return C ? !!V[id] : (M ? M.vessels.indexOf(id) >= 0 : undefined); }
+  var hasHeart = C ? !!D.heart : (M ? M.heart : undefined);
   var T = C ? C.t : [];
   var period = S.period_s || (T.length ? T[T.length - 1] : 1);
   function label(v) { return v.id + ' ' + v.name; }
@@ -277,8 +282,8 @@ const char* const kScript = R"JS(
   // ------------------------------------------------------------ Fig. 6: heart
   function heart() {
     var H = D.heart;
-    if (!C) return state('heart', 'unavailable', noCycle);
-    if (!H) return state('heart', 'not-applicable', 'Not in this model: it has no heart.');
+    if (hasHeart === false) return state('heart', 'not-applicable', 'Not in this model: it has no heart.');
+    if (!C || !H) return state('heart', 'unavailable', noCycle);
     var col = { ra: '#6fa8dc', rv: '#1e56a0', la: '#e89a9a', lv: '#c62828' };
     var trP = [], trV = [];
     H.chambers.forEach(function (c, i) {
@@ -305,6 +310,8 @@ const char* const kScript = R"JS(
 
   // ------------------------------------------------------------ Figs. 7, 8: waveforms along a path
   function along(fig, ids, what) {
+    if (!C && !ids.some(function (id) { return inModel(id) !== false; })) return state(fig, 'not-applicable',
+      'Not in this model: it has none of the ' + what + ' vessels ' + ids.join(', ') + ' of the whole-body model.');
     if (!C) return state(fig, 'unavailable', noCycle);
     var have = ids.filter(function (id) { return V[id]; }), missing = ids.filter(function (id) { return !V[id]; });
     if (!have.length) return state(fig, 'not-applicable', 'Not in this model: it has none of the ' + what + ' vessels ' + ids.join(', ') + ' of the whole-body model.');
@@ -324,7 +331,33 @@ const char* const kScript = R"JS(
 
   // ------------------------------------------------------------ any vessel
   var selectVessel = function () {};
+  function probes() {  // a fixed-length run: the probes of probes.csv over the whole run
+    var PR = D.probes, sel = $('vessel-select'), byName = {};
+    $('vessel-select-label').textContent = 'probe';
+    PR.series.forEach(function (p) {
+      byName[p.name] = p;
+      var o = el('option', { value: p.name });
+      o.textContent = p.name + (p.vessel ? ' (vessel ' + p.vessel + (p.x_cm !== undefined ? ', x = ' + sig(p.x_cm, 3) + ' cm' : '') + ')' : '');
+      sel.appendChild(o);
+    });
+    function draw(name) {
+      var p = byName[name];
+      var f = subplots([{ traces: [{ x: PR.t, y: p.P, mode: 'lines', name: 'P', line: { color: '#0d5c8a', width: 2 }, hovertemplate: '%{y:.2f} mmHg' }],
+                         x: 't [s]', y: 'P [mmHg]', title: 'Pressure' },
+                        { traces: [{ x: PR.t, y: p.Q, mode: 'lines', name: 'Q', line: { color: '#c62828', width: 2 }, hovertemplate: '%{y:.4f} ml/s' }],
+                         x: 't [s]', y: 'Q [ml/s]', title: 'Flow (positive inlet → outlet)' }], 2, { margin: { l: 60, r: 10, t: 34, b: 48 }, showlegend: false });
+      pending.push(Plotly.react($('plot-vessel'), f.traces, f.layout, CONFIG));
+      $('vessel-info').textContent = PR.series.length + ' probes, ' + PR.t.length + ' of ' + PR.samples_full + ' output times shown';
+    }
+    sel.addEventListener('change', function () { draw(sel.value); });
+    sel.value = PR.series[0].name;
+    draw(PR.series[0].name);
+    $('fig-vessel').querySelector('.caption').innerHTML = '<b>A fixed-length run:</b> pressure and flow at each probe of the model ' +
+      '(probes.csv) over the whole run; the figures of a cycle need a periodic run. Flow is positive from inlet to outlet.';
+    state('vessel', 'rendered');
+  }
   function vessel() {
+    if (!C && D.probes && D.probes.series && D.probes.series.length) return probes();
     if (!C || !C.vessels.length) return state('vessel', 'unavailable', noCycle);
     var sel = $('vessel-select');
     var groups = { artery: 'Arteries', vein: 'Veins', portal: 'Portal veins', unknown: 'Other' };
@@ -370,7 +403,9 @@ const char* const kScript = R"JS(
     var sv = S.vessels || {};
     var simOf = function (id) { return sv[id] ? sv[id].Q_mean_ml_s : (V[id] ? mean(V[id].Q[1]) : undefined); };
     var have = ids.filter(function (id) { return simOf(id) !== undefined; });
-    if (!Object.keys(sv).length && !C) return state('meanflow', 'unavailable', noCycle);
+    if (!Object.keys(sv).length && !C)
+      return ids.some(function (id) { return inModel(id) !== false; }) ? state('meanflow', 'unavailable', noCycle)
+        : state('meanflow', 'not-applicable', 'Not in this model: it has none of the Fig. 9 vessels (' + ids.join(', ') + ') of the whole-body model.');
     if (!have.length) return state('meanflow', 'not-applicable', 'Not in this model: it has none of the Fig. 9 vessels (' + ids.join(', ') + ') of the whole-body model.');
     var rank = { VERIFIED: 0, TEXTBOOK: 1 };
     function best(id) {

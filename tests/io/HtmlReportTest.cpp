@@ -286,3 +286,24 @@ TEST(HtmlReport, AWholeBodySizedCycleStaysUnder10MB) {
   EXPECT_FALSE(d2["reference"]["available"].get<bool>());
   EXPECT_NO_THROW(io::renderHtmlReport(d2, "/* no library */"));
 }
+
+// A fixed-length run writes no results.h5: the page shows the probes of probes.csv instead, and
+// knows from the model file which figures are "not in this model".
+TEST(HtmlReport, AFixedLengthRunShowsItsProbes) {
+  const std::string dir = scratchDir("html-report/fixed-length");
+  const auto r = runHemoloop("run '" + sourceDir() + "/models/benchmarks/cca.json' --duration 0.05 --out '" + dir + "' -q");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_FALSE(fs::exists(dir + "/results.h5"));
+  const std::string html = slurp(dir + "/report.html");
+  expectSelfContained(html);
+  expectFigures(html, false);
+  const json d = embeddedData(html);
+  EXPECT_TRUE(d["cycle"].is_null());
+  ASSERT_TRUE(d["probes"].is_object());
+  EXPECT_EQ(d["probes"]["series"].size(), 3u);
+  EXPECT_EQ(d["probes"]["series"][1]["vessel"], "cca");
+  EXPECT_EQ(d["probes"]["t"].size(), d["probes"]["series"][1]["P"].size());
+  EXPECT_GT(d["probes"]["t"].size(), 50u);
+  EXPECT_EQ(d["model"]["heart"], false);
+  EXPECT_EQ(d["model"]["vessels"], json({"cca"}));
+}

@@ -1,0 +1,35 @@
+#pragma once
+// `hemoloop scaling`: parallel scaling of the cycle iteration (DESIGN.md §8, paper §5).
+// For every scheduler it runs a few iterations on p = 1 … cores workers and measures the
+// makespan T(p) and the per-worker busy times T_n; then it replays the p = 1 run's measured task
+// times through parallel::ScheduleSimulator for p up to pMax. Writes DIR/scaling.csv and
+// DIR/scaling.json and prints, per scheduler, the simulator's p = 2 prediction against the
+// measured p = 2 makespan.
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "coupling/CycleIteration.hpp"
+
+namespace hemoloop::cli {
+
+struct ScalingOptions {
+  std::string model;          ///< empty: the built-in model
+  std::string out = "scaling";
+  int iterations = 2;         ///< per measurement; the last one is timed (the first plans from estimates)
+  int cores = 0;              ///< measured p = 1 … cores (0: hardware concurrency)
+  int pMax = 64;              ///< simulated up to this p
+  int split = 1;              ///< R tasks cut into this many parts (the paper's Mk)
+  std::vector<std::string> schedulers;  ///< empty: all
+  bool quiet = false;
+};
+
+/// Exit codes: 0 done, 1 bad model or option, 3 the run failed, 4 output failed.
+int scalingCommand(const ScalingOptions& opt);
+
+/// summary.json's "parallel" block of an iteration run: scheduler, p, split, and per iteration
+/// makespan, Σ task seconds, S, E, C_Loss, C_Var, seconds per task kind.
+nlohmann::json iterationTimingsJson(const coupling::CycleIteration& it);
+
+}  // namespace hemoloop::cli

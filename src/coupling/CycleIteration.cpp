@@ -1,0 +1,480 @@
+#include "coupling/CycleIteration.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fmt/format.h>
+#include <map>
+#include <stdexcept>
+
+#include "parallel/Metrics.hpp"
+#include "parallel/Scheduler.hpp"
+#include "solvers/EndSolver.hpp"
+#include "solvers/JunctionSolver.hpp"
+
+namespace hemoloop::coupling {
+
+using model::End;
+using solvers::Vessel;
+
+namespace {
+
+constexpr End kEnds[2] = {End::Inlet, End::Outlet};
+inline double endSign(End e) { return e == End::Outlet ? 1.0 : -1.0; }
+inline int endIndex(End e) { return e == End::Inlet ? 0 : 1; }
+
+/// x at fraction f ∈ [0, 1] of the interval (n−1, n] of a series.
+inline double lerp(const std::vector<double>& x, long long n, double f) {
+  return f >= 1.0 ? x[n] : (1.0 - f) * x[n - 1] + f * x[n];
+}
+
+solvers::RlcBed makeBed(const model::BedSpec& s) {
+  // As BedCoupler: branch flows start at the steady values of the initial pressures.
+  std::array<solvers::RlcCompartment, 3> c;
+  solvers::RlcBed::State init;
+  for (int k = 0; k < 3; ++k) {
+    c[k] = {s.c[k].R, s.c[k].L, s.c[k].C};
+    init.P[k] = s.c[k].Pinit;
+  }
+  for (int k = 0; k < 2; ++k) init.Q[k] = (init.P[k] - init.P[k + 1]) / c[k].R;
+  init.Q[2] = init.Q[1];
+  return solvers::RlcBed(c, s.Rin, init);
+}
+
+bool totalPressureAt(const model::Model& m, const model::JunctionSpec& j) {
+  using JP = model::Numerics::JunctionPressure;
+  const JP mode = m.numerics.junctionPressure;
+  return mode == JP::Total || (mode == JP::OpenBF && j.ends.size() == 2);
+}
+
+}  // namespace
+
+CycleIteration::CycleIteration(const model::Model& m, IterationOptions opt) : model_(m), opt_(std::move(opt)) {
+  if (!m.run.period) throw std::invalid_argument(m.file + ": the cycle iteration needs run.period_s");
+  if (opt_.threads < 1) throw std::invalid_argument("cycle iteration: threads must be >= 1");
+  if (opt_.split < 1) throw std::invalid_argument("cycle iteration: split must be >= 1");
+  (void)parallel::makeScheduler(opt_.scheduler);  // throws for an unknown name
+  period_ = *m.run.period;
+  dtc_ = m.numerics.couplingDt;
+  N_ = std::llround(period_ / dtc_);
+  if (N_ < 1 || std::abs(double(N_) * dtc_ - period_) > 1e-9 * period_)
+    throw std::invalid_argument(fmt::format("{}: period {:g} s is not a multiple of coupling_dt_s {:g} s", m.file,
+                                            period_, dtc_));
+  every_ = std::max(1LL, std::llround(m.run.outputInterval / dtc_));
+
+  vessels_.reserve(m.vessels.size());
+  for (const auto& v : m.vessels) vessels_.emplace_back(v, m.blood, m.numerics);
+  roles_.assign(vessels_.size(), {});
+  std::vector<std::array<bool, 2>> owned(vessels_.size(), {false, false});
+  auto own = [&](const model::EndRef& r, EndRole role) {
+    auto& o = owned[r.vessel][endIndex(r.end)];
+    if (o) throw std::invalid_argument(fmt::format("{}: vessel '{}' {} is closed twice", m.file, m.vessels[r.vessel].id,
+                                                   model::endName(r.end)));
+    o = true;
+    roles_[r.vessel][endIndex(r.end)] = role;
+  };
+  for (std::size_t b = 0; b < m.boundaries.size(); ++b) {
+    conds_.push_back(solvers::makeEndCondition(m.boundaries[b]));
+    condVessel_.push_back(m.boundaries[b].at.vessel);
+    own(m.boundaries[b].at, {EndKind::Boundary, int(b), -1});
+  }
+  for (std::size_t j = 0; j < m.junctions.size(); ++j)
+    for (std::size_t e = 0; e < m.junctions[j].ends.size(); ++e)
+      own(m.junctions[j].ends[e], {EndKind::Junction, int(j), int(e)});
+  std::map<int, int> drainOf;
+  for (std::size_t b = 0; b < m.beds.size(); ++b) {
+    beds_.push_back(makeBed(m.beds[b]));
+    own({m.beds[b].artery, End::Outlet}, {EndKind::BedArtery, int(b), -1});
+    auto it = drainOf.find(m.beds[b].vein);
+    if (it == drainOf.end()) {
+      it = drainOf.emplace(m.beds[b].vein, int(drains_.size())).first;
+      drains_.emplace_back();
+      own({m.beds[b].vein, End::Inlet}, {EndKind::BedDrain, it->second, -1});
+    }
+    drains_[it->second].push_back(int(b));
+  }
+  for (const auto& d : drains_) {
+    double G = 0;
+    for (int b : d) G += 1.0 / m.beds[b].c[2].R;
+    drainResistance_.push_back(1.0 / G);
+  }
+  if (m.heart) {
+    heart_ = std::make_unique<solvers::Heart>(*m.heart, period_);
+    own({m.heart->aorta, End::Inlet}, {EndKind::HeartAorta, 0, -1});
+    for (int k : m.heart->venaeCavae) own({k, End::Outlet}, {EndKind::HeartCava, 0, -1});
+  }
+  for (std::size_t v = 0; v < vessels_.size(); ++v)
+    for (int e = 0; e < 2; ++e)
+      if (!owned[v][e])
+        throw std::invalid_argument(fmt::format("{}: vessel '{}' {} is not closed by anything", m.file, m.vessels[v].id,
+                                                model::endName(kEnds[e])));
+  vesselProbes_.assign(vessels_.size(), {});
+  for (std::size_t p = 0; p < m.probes.size(); ++p) vesselProbes_[m.probes[p].vessel].push_back(int(p));
+
+  // 0D sub-steps: the monolithic scheme's global step of the initial state (the finest vessel's).
+  int ns = 1;
+  for (const auto& v : vessels_) {
+    const int n = m.numerics.timeStep ? int(std::lround(dtc_ / *m.numerics.timeStep))
+                                      : int(std::ceil(dtc_ * v.maxCharacteristicRate() / m.numerics.cfl - 1e-12));
+    ns = std::max(ns, n);
+  }
+  zeroDSubsteps_ = ns;
+  vesselMinStep_.assign(vessels_.size(), 0.0);
+  vesselMaxStep_.assign(vessels_.size(), 0.0);
+  vesselSteps_.assign(vessels_.size(), 0);
+  initialSeries();
+  t0_ = 0.0;
+  buildTasks();
+}
+
+CycleIteration::~CycleIteration() = default;
+
+void CycleIteration::initialSeries() {
+  // k = 0: the initial state held constant over the cycle.
+  const auto n = static_cast<std::size_t>(N_ + 1);
+  auto sizeSeries = [&](Series& s) {
+    s.Wout.assign(vessels_.size(), {}), s.A.assign(vessels_.size(), {}), s.Q.assign(vessels_.size(), {}),
+        s.P.assign(vessels_.size(), {});
+    for (std::size_t v = 0; v < vessels_.size(); ++v)
+      for (int e = 0; e < 2; ++e)
+        s.Wout[v][e].assign(n, 0.0), s.A[v][e].assign(n, 0.0), s.Q[v][e].assign(n, 0.0), s.P[v][e].assign(n, 0.0);
+    s.Win.assign(model_.junctions.size(), {});
+    for (std::size_t j = 0; j < model_.junctions.size(); ++j) s.Win[j].assign(model_.junctions[j].ends.size(), std::vector<double>(n, 0.0));
+    s.Pal.assign(beds_.size(), std::vector<double>(n, 0.0));
+    s.Qvn.assign(beds_.size(), std::vector<double>(n, 0.0));
+    s.Qav.assign(n, 0.0), s.Pra.assign(n, 0.0);
+  };
+  sizeSeries(prev_);
+  sizeSeries(cur_);
+  lastWout_.assign(vessels_.size(), {0.0, 0.0});
+  for (std::size_t v = 0; v < vessels_.size(); ++v) {
+    const auto& vs = vessels_[v];
+    for (int e = 0; e < 2; ++e) {
+      const int i = vs.endNode(kEnds[e]);
+      const double s = endSign(kEnds[e]);
+      const double u = vs.Q[i] / vs.A[i], g = vs.gamma(i, vs.A[i]);
+      lastWout_[v][e] = u + s * g;
+      prev_.Wout[v][e].assign(n, u + s * g);
+      prev_.A[v][e].assign(n, vs.A[i]);
+      prev_.Q[v][e].assign(n, vs.Q[i]);
+      prev_.P[v][e].assign(n, vs.pressure(i));
+    }
+  }
+  for (std::size_t j = 0; j < model_.junctions.size(); ++j)
+    for (std::size_t e = 0; e < model_.junctions[j].ends.size(); ++e) {
+      const auto& r = model_.junctions[j].ends[e];
+      const auto& vs = vessels_[r.vessel];
+      const int i = vs.endNode(r.end);
+      prev_.Win[j][e].assign(n, vs.Q[i] / vs.A[i] - endSign(r.end) * vs.gamma(i, vs.A[i]));
+    }
+  for (std::size_t b = 0; b < beds_.size(); ++b) {
+    prev_.Pal[b].assign(n, beds_[b].arteriolePressure());
+    prev_.Qvn[b].assign(n, beds_[b].outflow());
+  }
+  if (heart_) {
+    prev_.Qav.assign(n, heart_->aorticFlow());
+    prev_.Pra.assign(n, heart_->rightAtrialPressure());
+  }
+}
+
+void CycleIteration::buildTasks() {
+  using parallel::Task;
+  using parallel::TaskKind;
+  std::vector<Task> whole;
+  const double N = double(N_);
+  for (std::size_t v = 0; v < vessels_.size(); ++v) {
+    const double ns = std::ceil(dtc_ * vessels_[v].maxCharacteristicRate() / model_.numerics.cfl);
+    whole.push_back({model_.vessels[v].id, TaskKind::F, 2e-8 * N * ns * vessels_[v].nodes(), 0, 1,
+                     [this, v] { runVessel(int(v), prev_, cur_, rec_); }});
+  }
+  for (std::size_t b = 0; b < beds_.size(); ++b)
+    whole.push_back({model_.beds[b].id, TaskKind::C, 2e-7 * N * zeroDSubsteps_, 0, 1,
+                     [this, b] { runBed(int(b), prev_, cur_, rec_); }});
+  if (heart_) whole.push_back({"heart", TaskKind::H, 2e-6 * N * zeroDSubsteps_, 0, 1, [this] { runHeart(prev_, cur_, rec_); }});
+  std::map<std::string, int> junctionIndex;
+  for (std::size_t j = 0; j < model_.junctions.size(); ++j) {
+    junctionIndex[model_.junctions[j].id] = int(j);
+    whole.push_back({model_.junctions[j].id, TaskKind::R, 1e-6 * N * model_.junctions[j].ends.size(), 0, 1,
+                     [this, j] { runJunction(int(j), 0, int(N_ + 1), prev_, cur_); }});
+  }
+  const long long samples = N_ + 1;
+  tasks_ = parallel::splitTasks(whole, opt_.split, [this, junctionIndex, samples](const Task& t, int part, int parts) {
+    const int j = junctionIndex.at(t.id);
+    const int n0 = int(samples * part / parts), n1 = int(samples * (part + 1) / parts);
+    return std::function<void()>([this, j, n0, n1] { runJunction(j, n0, n1, prev_, cur_); });
+  });
+}
+
+void CycleIteration::runVessel(int vi, const Series& in, Series& out, CycleRecord* rec) {
+  Vessel& v = vessels_[vi];
+  const auto& roles = roles_[vi];
+  const double cfl = model_.numerics.cfl;
+  auto store = [&](long long n, bool start) {
+    for (int e = 0; e < 2; ++e) {
+      const int i = v.endNode(kEnds[e]);
+      out.Wout[vi][e][n] = start ? lastWout_[vi][e] : v.outgoingInvariant(kEnds[e]);
+      out.A[vi][e][n] = v.A[i], out.Q[vi][e][n] = v.Q[i], out.P[vi][e][n] = v.pressure(i);
+    }
+  };
+  auto record = [&] {
+    if (!rec) return;
+    const int nodes[3] = {0, v.cells() / 2, v.cells()};
+    for (int s = 0; s < 3; ++s) {
+      const auto x = s == 1 ? v.sampleAt(0.5 * v.length()) : Vessel::Sample{v.A[nodes[s]], v.Q[nodes[s]], v.pressure(nodes[s])};
+      rec->P[vi][s].push_back(x.P), rec->Q[vi][s].push_back(x.Q), rec->A[vi][s].push_back(x.A);
+    }
+    for (int p : vesselProbes_[vi]) {
+      const auto x = v.sampleAt(model_.probes[p].x);
+      rec->probeP[p].push_back(x.P), rec->probeQ[p].push_back(x.Q), rec->probeA[p].push_back(x.A);
+    }
+  };
+  store(0, true);
+  record();
+  double hMin = INFINITY, hMax = 0;
+  long long steps = 0;
+  for (long long n = 1; n <= N_; ++n) {
+    const int ns = model_.numerics.timeStep
+                       ? std::max(1, int(std::lround(dtc_ / *model_.numerics.timeStep)))
+                       : std::max(1, int(std::ceil(dtc_ * v.maxCharacteristicRate() / cfl - 1e-12)));
+    if (model_.numerics.timeStep && dtc_ / ns * v.maxCharacteristicRate() > 1.0)
+      throw SimulationError(fmt::format("forced time step {:.6g} s became unstable at t = {:.6f} s in vessel '{}' ({})",
+                                        dtc_ / ns, t0_ + double(n - 1) * dtc_, v.id(), v.name()));
+    const double h = dtc_ / ns;
+    hMin = std::min(hMin, h), hMax = std::max(hMax, h);
+    steps += ns;
+    const double tStart = t0_ + double(n - 1) * dtc_;
+    for (int s = 0; s < ns; ++s) {
+      const double ta = tStart + double(s) * h;
+      const double tb = s + 1 == ns ? t0_ + double(n) * dtc_ : tStart + double(s + 1) * h;
+      const double f = double(s + 1) / ns;  // position of tb in (t_{n−1}, t_n]
+      v.computeOutgoingInvariants(h);
+      for (int e = 0; e < 2; ++e)
+        if (roles[e].kind == EndKind::Boundary) conds_[roles[e].index]->advance(ta, h, v);
+      v.stepInterior(h);
+      for (int e = 0; e < 2; ++e) {
+        const End end = kEnds[e];
+        const EndRole& r = roles[e];
+        const int i = v.endNode(end);
+        const solvers::OutgoingRelation rel(v.law(), v.endWall(end), v.rho(), v.invariantMode(), v.outgoingInvariant(end),
+                                            endSign(end));
+        try {
+          solvers::EndState st{};
+          switch (r.kind) {
+            case EndKind::Boundary: st = conds_[r.index]->solve(tb, h, v); break;
+            case EndKind::Junction: st = solvers::solveNonReflectingEnd(rel, lerp(in.Win[r.index][r.slot], n, f)); break;
+            case EndKind::BedArtery:
+              st = solvers::solveResistanceEnd(rel, beds_[r.index].inletResistance(), lerp(in.Pal[r.index], n, f), v.A[i]);
+              break;
+            case EndKind::BedDrain: {
+              // Q = Q_vn^{k−1}(t) + (P^{k−1}(t) − P)/R_vn: the beds' outflow of k−1, corrected
+              // through their venule resistance for the change of the vein's own inlet pressure.
+              // At the fixed point P = P^{k−1} and this is exactly Q = Σ Q_vn. A plain flow end
+              // (Dirichlet–Neumann) diverged on the whole-body model (a vein inlet's flow end
+              // became unsolvable in iteration 7).
+              double q = 0;
+              for (int b : drains_[r.index]) q += lerp(in.Qvn[b], n, f);
+              const double R = drainResistance_[r.index];
+              st = solvers::solveResistanceEnd(rel, R, lerp(in.P[vi][0], n, f) + R * q, v.A[i]);
+              break;
+            }
+            case EndKind::HeartAorta: st = solvers::solveFlowEnd(rel, lerp(in.Qav, n, f), v.A[i]); break;
+            case EndKind::HeartCava: st = solvers::solvePressureEnd(rel, lerp(in.Pra, n, f)); break;
+          }
+          v.setEnd(end, st.A, st.Q);
+        } catch (const std::runtime_error& err) {
+          throw SimulationError(fmt::format("vessel '{}' {}, t = {:.6f} s (cycle iteration {}): {}", v.id(),
+                                            model::endName(end), tb, iteration_ + 1, err.what()));
+        }
+      }
+    }
+    const int bad = v.firstBadNode();
+    if (bad >= 0)
+      throw SimulationError(fmt::format(
+          "non-physical state in vessel '{}' ({}) at node {} (x = {:.4g} m), t = {:.6f} s (cycle iteration {}): "
+          "A = {:.6g} m^2, Q = {:.6g} m^3/s",
+          v.id(), v.name(), bad, bad * v.dx(), t0_ + double(n) * dtc_, iteration_ + 1, v.A[bad], v.Q[bad]));
+    store(n, false);
+    if (recordsAt(n)) record();
+  }
+  for (int e = 0; e < 2; ++e) lastWout_[vi][e] = out.Wout[vi][e][N_];
+  vesselMinStep_[vi] = hMin, vesselMaxStep_[vi] = hMax, vesselSteps_[vi] = steps;
+}
+
+void CycleIteration::runBed(int b, const Series& in, Series& out, CycleRecord* rec) {
+  auto& bed = beds_[b];
+  const auto& spec = model_.beds[b];
+  const auto& Qin = in.Q[spec.artery][1];  // artery outlet
+  const auto& Pout = in.P[spec.vein][0];   // vein inlet
+  auto record = [&] {
+    if (!rec) return;
+    for (int c = 0; c < 3; ++c) rec->bedP[b][c].push_back(bed.state().P[c]), rec->bedQ[b][c].push_back(bed.flow(bed.state(), c));
+  };
+  out.Pal[b][0] = bed.arteriolePressure(), out.Qvn[b][0] = bed.outflow();
+  record();
+  const int m = zeroDSubsteps_;
+  const double h = dtc_ / m;
+  for (long long n = 1; n <= N_; ++n) {
+    for (int s = 0; s < m; ++s) bed.advance(h, lerp(Qin, n, double(s) / m), lerp(Pout, n, double(s + 1) / m));
+    out.Pal[b][n] = bed.arteriolePressure(), out.Qvn[b][n] = bed.outflow();
+    if (recordsAt(n)) record();
+  }
+}
+
+void CycleIteration::runHeart(const Series& in, Series& out, CycleRecord* rec) {
+  auto& h = *heart_;
+  const auto& spec = *model_.heart;
+  const auto& Pao = in.P[spec.aorta][0];  // aortic root = the aorta's inlet
+  auto qvc = [&](long long n) {
+    double q = 0;
+    for (int k : spec.venaeCavae) q += in.Q[k][1][n];
+    return q;
+  };
+  auto record = [&] {
+    if (!rec) return;
+    for (int c = 0; c < 4; ++c) {
+      rec->chamberP[c].push_back(h.chamberPressure(c));
+      rec->chamberV[c].push_back(h.chamberVolume(c));
+      rec->valveQ[c].push_back(h.valveFlow(c));
+    }
+    for (std::size_t k = 0; k < h.compartments(); ++k) rec->pulmonaryP[k].push_back(h.compartmentPressure(k));
+  };
+  out.Qav[0] = h.aorticFlow(), out.Pra[0] = h.rightAtrialPressure();
+  record();
+  const int m = zeroDSubsteps_;
+  const double dt = dtc_ / m;
+  for (long long n = 1; n <= N_; ++n) {
+    const double q0 = qvc(n - 1), q1 = qvc(n);
+    const double tStart = t0_ + double(n - 1) * dtc_;
+    for (int s = 0; s < m; ++s) {
+      const double f = double(s) / m;
+      h.advance(tStart + s * dt, dt, lerp(Pao, n, f), (1 - f) * q0 + f * q1);
+    }
+    out.Qav[n] = h.aorticFlow(), out.Pra[n] = h.rightAtrialPressure();
+    if (recordsAt(n)) record();
+  }
+}
+
+void CycleIteration::runJunction(int j, int n0, int n1, const Series& in, Series& out) {
+  const auto& spec = model_.junctions[j];
+  const bool total = totalPressureAt(model_, spec);
+  for (int n = n0; n < n1; ++n) {
+    solvers::JunctionEnds ends;
+    for (const auto& e : spec.ends) {
+      const auto& vs = vessels_[e.vessel];  // only its immutable law, wall and ρ are read here
+      const int ei = endIndex(e.end);
+      ends.push({&vs.law(), vs.endWall(e.end), vs.rho(), vs.invariantMode(), in.Wout[e.vessel][ei][n], endSign(e.end),
+                 in.A[e.vessel][ei][n]});
+    }
+    solvers::JunctionResult r;
+    try {
+      r = solvers::JunctionSolver::solve(ends, 1e-12, 50, total);
+    } catch (const std::runtime_error& err) {
+      throw SimulationError(fmt::format("junction '{}', t = {:.6f} s (cycle iteration {}): {}", spec.id,
+                                        t0_ + double(n) * dtc_, iteration_ + 1, err.what()));
+    }
+    for (int i = 0; i < ends.n; ++i) {
+      const auto& e = ends.end[i];
+      out.Win[j][i][n] = r.Q[i] / r.A[i] - e.s * e.law->gamma(r.A[i], e.wall, e.rho, e.mode);
+    }
+  }
+}
+
+IterationTiming CycleIteration::iterate(CycleRecord* record) {
+  if (record) {
+    record->clear();
+    const auto nv = vessels_.size();
+    if (record->P.size() != nv) {
+      record->P.resize(nv), record->Q.resize(nv), record->A.resize(nv);
+      record->bedP.resize(beds_.size()), record->bedQ.resize(beds_.size());
+      record->probeP.resize(model_.probes.size()), record->probeQ.resize(model_.probes.size()),
+          record->probeA.resize(model_.probes.size());
+      record->hasHeart = heart_ != nullptr;
+      if (heart_) record->pulmonaryP.resize(heart_->compartments());
+    }
+    for (long long n = 0; n <= N_; ++n)
+      if (recordsAt(n)) record->t.push_back(double(n) * dtc_);
+  }
+  rec_ = record;
+  parallel::Executor ex(opt_.scheduler, opt_.threads);
+  IterationTiming it;
+  it.report = ex.run(tasks_);
+  rec_ = nullptr;
+  std::swap(prev_, cur_);
+  t0_ += period_;
+  ++iteration_;
+  it.iteration = iteration_;
+  it.makespan = it.report.makespanSeconds;
+  for (std::size_t i = 0; i < tasks_.size(); ++i) {
+    const double s = it.report.tasks[i].seconds;
+    it.taskSeconds += s;
+    it.kindSeconds[static_cast<std::size_t>(tasks_[i].kind)] += s;
+    tasks_[i].expectedSeconds = s;  // the next iteration plans with what this one measured
+  }
+  if (it.makespan > 0) {
+    it.speedup = it.taskSeconds / it.makespan;
+    it.efficiency = it.speedup / opt_.threads;
+  }
+  it.cLoss = parallel::cLoss(it.report.busySeconds);
+  it.cVar = parallel::cVar(it.report.busySeconds);
+  timings_.push_back(it);
+  return it;
+}
+
+double CycleIteration::volume() const {
+  double s = 0;
+  for (const auto& v : vessels_) s += v.volume();
+  for (const auto& c : conds_) s += c->volume();
+  for (const auto& b : beds_) s += b.volume();
+  if (heart_) s += heart_->volume();
+  return s;
+}
+
+Simulation::PeriodicReport CycleIteration::runPeriodic(int maxIterations, double tol,
+                                                       const Simulation::CycleProgress& progress) {
+  Simulation::PeriodicReport rep;
+  rep.run.volumeStart = volume();
+  rep.run.minStep = INFINITY;
+  analysis::CycleSignals prevSignals;
+  CycleRecord cur;
+  for (int k = 1; k <= maxIterations; ++k) {
+    const auto w0 = std::chrono::steady_clock::now();
+    iterate(&cur);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    long long maxSteps = 0;
+    for (std::size_t v = 0; v < vessels_.size(); ++v) {
+      rep.run.minStep = std::min(rep.run.minStep, vesselMinStep_[v]);
+      rep.run.maxStep = std::max(rep.run.maxStep, vesselMaxStep_[v]);
+      maxSteps = std::max(maxSteps, vesselSteps_[v]);
+    }
+    rep.run.steps += maxSteps;  // the finest vessel's steps (a monolithic step's count)
+    rep.run.wallSeconds += wall;
+    rep.cycles = k;
+    rep.cycleWallSeconds.push_back(wall);
+    auto signals = cur.convergenceSignals();
+    double J = NAN;
+    if (k > 1) {
+      J = analysis::cycleChange(prevSignals, signals);
+      rep.J.push_back(J);
+    }
+    if (progress) progress({k, J, wall});
+    prevSignals = std::move(signals);
+    if (k > 1 && J < tol) {
+      rep.converged = true;
+      break;
+    }
+  }
+  rep.last = std::move(cur);
+  rep.lastTimes = rep.last.t;
+  rep.lastProbes.resize(rep.lastTimes.size());
+  for (std::size_t s = 0; s < rep.lastTimes.size(); ++s)
+    for (std::size_t p = 0; p < model_.probes.size(); ++p)
+      rep.lastProbes[s].push_back({rep.last.probeP[p][s], rep.last.probeQ[p][s], rep.last.probeA[p][s]});
+  rep.run.endTime = t0_;
+  rep.run.volumeEnd = volume();
+  int nodes = 0;
+  for (const auto& v : vessels_) nodes += v.nodes();
+  rep.run.gridNodes = nodes;
+  if (rep.run.steps == 0) rep.run.minStep = 0;
+  return rep;
+}
+
+}  // namespace hemoloop::coupling

@@ -1,6 +1,8 @@
 #include "cli/RunCommand.hpp"
 
+#include <atomic>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fmt/format.h>
@@ -9,11 +11,14 @@
 
 #include <tbb/global_control.h>
 
+#include "coupling/CycleIteration.hpp"
 #include "coupling/Simulation.hpp"
 #include "cli/ReportCommand.hpp"
 #include "cli/Summary.hpp"
+#include "cli/ScalingCommand.hpp"
 #include "io/CycleCsv.hpp"
 #include "io/Hdf5Results.hpp"
+#include "io/Checkpoint.hpp"
 #include "io/JsonFile.hpp"
 #include "io/ProbeCsvWriter.hpp"
 #include "model/ModelLoader.hpp"
@@ -55,9 +60,35 @@ class StatsSink final : public coupling::ProbeSink {
   std::vector<Stats> stats;
 };
 
+std::atomic<bool> gStop{false};
+extern "C" void onStopSignal(int) { gStop.store(true); }
+
 }  // namespace
 
-int runCommand(const RunOptions& opt) {
+int runCommand(const RunOptions& optIn) {
+  RunOptions opt = optIn;
+  // --resume DIR: the options and model of the run that wrote the checkpoint.
+  std::optional<coupling::Simulation::PeriodicState> resumeState;
+  if (!opt.resume.empty()) {
+    json info;
+    try {
+      resumeState = io::readCheckpoint(opt.resume, info);
+    } catch (const io::OutputError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return 4;
+    }
+    opt.out = opt.resume;
+    opt.model = info.value("model_file", "");
+    if (info.contains("dx")) opt.dx = info["dx"].get<double>();
+    if (info.contains("cfl")) opt.cfl = info["cfl"].get<double>();
+    if (info.contains("tolerance")) opt.tolerance = info["tolerance"].get<double>();
+    if (info.contains("cycles")) opt.cycles = info["cycles"].get<int>();
+    opt.checkpointEvery = info.value("checkpoint_every", opt.checkpointEvery);
+    if (!opt.quiet)
+      std::cerr << fmt::format("hemoloop: resuming {} from its checkpoint after cycle {}\n", opt.resume, resumeState->cyclesDone);
+  }
+  std::signal(SIGINT, onStopSignal);
+  std::signal(SIGTERM, onStopSignal);
   const std::string file = opt.model.empty() ? defaultModelPath() : opt.model;
   model::Model m;
   try {
@@ -84,11 +115,25 @@ int runCommand(const RunOptions& opt) {
   std::optional<coupling::Simulation> sim;
   try {
     sim.emplace(m);
+    if (resumeState) sim->restore(*resumeState);
   } catch (const std::invalid_argument& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;
   }
 
+  std::optional<coupling::CycleIteration> iteration;
+  if (opt.coupling == "iteration") {
+    if (!m.run.period || opt.duration || !opt.resume.empty()) {
+      std::cerr << "error: --coupling iteration needs a periodic run (run.period_s, no --duration, no --resume)\n";
+      return 1;
+    }
+    try {
+      iteration.emplace(m, coupling::IterationOptions{opt.scheduler, threads, opt.split});
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return 1;
+    }
+  }
   std::vector<std::string> names;
   for (const auto& p : m.probes) names.push_back(p.name);
   json summary = {{"model", m.name}, {"model_file", fs::absolute(file).string()}, {"coupling", "monolithic"},
@@ -110,13 +155,39 @@ int runCommand(const RunOptions& opt) {
           std::cerr << fmt::format("  periodic run: period {:g} s, at most {} cycles, stop at J < {:g}\n", *m.run.period,
                                    maxCycles, m.run.tolerance);
         double wallSoFar = 0;
-        const auto pr = sim->runPeriodic(*m.run.period, maxCycles, m.run.tolerance, [&](const auto& c) {
+        // What a resumed run needs to be the same run; the state itself goes to checkpoint.bin.
+        const json checkpointInfo = {{"model_file", fs::absolute(file).string()}, {"dx", m.numerics.dx},
+                                     {"cfl", m.numerics.cfl}, {"tolerance", m.run.tolerance}, {"cycles", maxCycles},
+                                     {"checkpoint_every", opt.checkpointEvery}};
+        std::optional<coupling::Simulation::PeriodicState> lastBoundary;
+        coupling::Simulation::PeriodicReport pr;
+        auto onCycle = [&](const coupling::Simulation::CycleInfo& c) {
           wallSoFar += c.wallSeconds;
           if (opt.quiet) return;
           const double left = (maxCycles - c.cycle) * wallSoFar / c.cycle;
           std::cerr << fmt::format("  cycle {:3d}  J = {:<10}  {:.2f} s  (at most {:.0f} s left)\n", c.cycle,
                                    std::isnan(c.J) ? std::string("-") : fmt::format("{:.3e}", c.J), c.wallSeconds, left);
-        });
+        };
+        try {
+          if (iteration) {
+            // --coupling iteration (eq. 25): the same report, so everything below is shared.
+            pr = iteration->runPeriodic(maxCycles, m.run.tolerance, onCycle);
+            summary["coupling"] = "iteration";
+            summary["parallel"] = iterationTimingsJson(*iteration);
+          } else
+          pr = sim->runPeriodic(*m.run.period, maxCycles, m.run.tolerance, onCycle, resumeState ? &*resumeState : nullptr, [&](const coupling::Simulation::PeriodicState& st) {
+            lastBoundary = st;
+            if (opt.checkpointEvery > 0 && st.cyclesDone % opt.checkpointEvery == 0)
+              io::writeCheckpoint(opt.out, st, checkpointInfo);
+          }, &gStop);
+        } catch (const coupling::Interrupted& e) {
+          if (lastBoundary) io::writeCheckpoint(opt.out, *lastBoundary, checkpointInfo);
+          std::cerr << fmt::format("\nhemoloop: {}; {}. Continue with: hemoloop run --resume {}\n", e.what(),
+                                   lastBoundary ? fmt::format("checkpoint after cycle {} written", lastBoundary->cyclesDone)
+                                                : std::string("no whole cycle yet, nothing to resume"),
+                                   opt.out);
+          return 130;
+        }
         rep = pr.run;
         for (std::size_t k = 0; k < pr.lastTimes.size(); ++k) stats.sample(pr.lastTimes[k], pr.lastProbes[k]);
         summary.update(periodicSummary(m, pr));
@@ -164,6 +235,7 @@ int runCommand(const RunOptions& opt) {
                           {"Q_min_m3_s", s.minQ}, {"Q_max_m3_s", s.maxQ}, {"Q_mean_m3_s", s.sumQ / s.n}};
     }
     summary["probes"] = probes;
+    if (iteration) summary["simulated_seconds"] = iteration->iterations() * iteration->period();
     if (!m.metadata.is_null()) summary["metadata"] = m.metadata;
     io::writeJsonAtomically((fs::path(opt.out) / "summary.json").string(), summary);
     if (code != 0) {

@@ -13,9 +13,17 @@ struct RunOptions {
   std::optional<double> dx, cfl, duration, tolerance;
   std::optional<int> cycles;
   bool quiet = false;
+  int checkpointEvery = 1;  ///< periodic runs: checkpoint every N cycles into DIR (0: never)
+  std::string resume;       ///< continue the run whose checkpoint is in this directory
+  // Coupling of the loop in time (DESIGN.md §7): "monolithic" or "iteration" (eq. 25), the
+  // latter with its task scheduler (sjf, lpt, steal) and R tasks split into `split` parts.
+  std::string coupling = "monolithic";
+  std::string scheduler = "sjf";
+  int split = 1;
 };
 
-/// Exit codes: 0 done, 1 bad model, 3 the run failed (non-physical state), 4 output failed.
+/// Exit codes: 0 done, 1 bad model, 3 the run failed (non-physical state), 4 output failed,
+/// 130 interrupted by SIGINT/SIGTERM (a checkpoint of the last whole cycle is left in DIR).
 int runCommand(const RunOptions& opt);
 
 /// The model `hemoloop run` uses when none is given.

@@ -5,11 +5,12 @@
 #include "cli/CompareCommand.hpp"
 #include "cli/ReportCommand.hpp"
 #include "cli/RunCommand.hpp"
+#include "cli/ScalingCommand.hpp"
 #include "cli/ValidateCommand.hpp"
 #include "model/ModelLoader.hpp"
 #include "model/OpenBFImporter.hpp"
 
-int main(int argc, char** argv) {
+static int mainImpl(int argc, char** argv) {
   using hemoloop::cli::RunOptions;
   CLI::App app{
       "hemoloop: a closed-loop 1D-0D simulator of the human blood circulation\n"
@@ -40,6 +41,40 @@ int main(int argc, char** argv) {
   run->add_option("--cycles", ro.cycles, "Periodic run: at most this many cycles (overrides the model's run.cycles).")
       ->check(CLI::PositiveNumber);
   run->add_flag("-q,--quiet", ro.quiet, "No progress line on stderr.");
+  run->add_option("--checkpoint-every", ro.checkpointEvery,
+                  "Periodic runs: write DIR/checkpoint.bin (+ .json) every N cycles, atomically (0: never). SIGINT and\n"
+                  "SIGTERM also leave a checkpoint of the last whole cycle.")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  run->add_option("--resume", ro.resume,
+                  "Continue the run whose checkpoint is in DIR (same model and options), writing its results there;\n"
+                  "the result is bit-identical to an uninterrupted run.")
+      ->check(CLI::ExistingDirectory);
+  run->add_option("--coupling", ro.coupling,
+                  "Coupling in time: monolithic (one time march of everything) or iteration (the paper's eq. 25:\n"
+                  "whole cycles of every vessel, bed, junction and the heart from the others' previous iteration).")
+      ->check(CLI::IsMember({"monolithic", "iteration"}))->capture_default_str();
+  run->add_option("--scheduler", ro.scheduler, "--coupling iteration: task scheduler sjf, lpt or steal.")
+      ->check(CLI::IsMember({"sjf", "lpt", "steal"}))->capture_default_str();
+  run->add_option("--split", ro.split, "--coupling iteration: cut each junction (R) task into this many sub-intervals.")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+
+  hemoloop::cli::ScalingOptions so;
+  auto* scl = app.add_subcommand("scaling",
+                                 "Parallel scaling of the cycle iteration: for every scheduler, a few iterations on p = 1 ... cores\n"
+                                 "workers (measured), then the measured task times replayed through the schedule simulator up to\n"
+                                 "--p-max. Writes DIR/scaling.csv and DIR/scaling.json; prints the simulator's p = 2 prediction\n"
+                                 "against the measured p = 2 makespan.");
+  scl->add_option("model", so.model, "Model file. Default: the built-in whole-body model.")->check(CLI::ExistingFile);
+  scl->add_option("-o,--out", so.out, "Output directory, created if missing.")->capture_default_str();
+  scl->add_option("--iterations", so.iterations, "Iterations per measurement (the last one is timed).")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  scl->add_option("--cores", so.cores, "Measure p = 1 ... this (0: all cores).")->check(CLI::NonNegativeNumber)->capture_default_str();
+  scl->add_option("--p-max", so.pMax, "Simulate up to this p.")->check(CLI::PositiveNumber)->capture_default_str();
+  scl->add_option("--split", so.split, "Cut each junction (R) task into this many sub-intervals (the paper's Mk).")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  scl->add_option("--scheduler", so.schedulers, "Only these schedulers (default: sjf, lpt, steal).")
+      ->check(CLI::IsMember({"sjf", "lpt", "steal"}));
+  scl->add_flag("-q,--quiet", so.quiet, "No progress on stderr.");
 
   std::string reportDir;
   bool reportQuiet = false;
@@ -83,6 +118,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   if (run->parsed()) return hemoloop::cli::runCommand(ro);
+  if (scl->parsed()) return hemoloop::cli::scalingCommand(so);
   if (cmp->parsed()) return hemoloop::cli::compareCommand(co);
   if (val->parsed()) return hemoloop::cli::validateCommand(validateFiles);
   if (rep->parsed()) return hemoloop::cli::reportCommand(reportDir, reportQuiet);
@@ -97,4 +133,16 @@ int main(int argc, char** argv) {
     }
   }
   return 0;
+}
+
+// No input may crash the program: anything that escapes a command is reported, exit code 70.
+int main(int argc, char** argv) {
+  try {
+    return mainImpl(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "hemoloop: internal error: " << e.what() << "\n";
+  } catch (...) {
+    std::cerr << "hemoloop: internal error (unknown exception)\n";
+  }
+  return 70;
 }

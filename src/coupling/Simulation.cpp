@@ -83,17 +83,50 @@ void Simulation::record(CycleRecord& r, double tInCycle) const {
   }
 }
 
+void Simulation::snapshot(PeriodicState& s) const {
+  s.time = net_.time();
+  s.A.clear(), s.Q.clear(), s.coupler.clear();
+  for (const auto& v : net_.vessels()) s.A.push_back(v.A), s.Q.push_back(v.Q);
+  for (const auto& c : net_.couplers()) s.coupler.push_back(c->state());
+}
+
+void Simulation::restore(const PeriodicState& s) {
+  auto& vs = net_.vessels();
+  if (s.A.size() != vs.size() || s.coupler.size() != net_.couplers().size())
+    throw std::invalid_argument("checkpoint does not match the model (vessel or element count differs)");
+  for (std::size_t v = 0; v < vs.size(); ++v) {
+    if (s.A[v].size() != vs[v].A.size()) throw std::invalid_argument("checkpoint grid differs from the model's (dx?)");
+    vs[v].A = s.A[v], vs[v].Q = s.Q[v];
+  }
+  for (std::size_t c = 0; c < s.coupler.size(); ++c) net_.couplers()[c]->setState(s.coupler[c]);
+  net_.setTime(s.time);
+}
+
 Simulation::PeriodicReport Simulation::runPeriodic(double period, int maxCycles, double tol,
-                                                   const CycleProgress& progress) {
+                                                   const CycleProgress& progress, const PeriodicState* resume,
+                                                   const CycleBoundary& atBoundary, const std::atomic<bool>* stop) {
   PeriodicReport rep;
   analysis::CycleSignals prev;
   rep.run.volumeStart = net_.volume();
   rep.run.minStep = INFINITY;
+  int first = 1;
+  if (resume) {
+    prev = resume->previous;
+    rep.J = resume->J;
+    rep.cycleWallSeconds = resume->cycleWallSeconds;
+    rep.run.volumeStart = resume->volumeStart;
+    rep.run.steps = resume->steps;
+    rep.run.wallSeconds = resume->wallSeconds;
+    rep.run.minStep = resume->minStep;
+    rep.run.maxStep = resume->maxStep;
+    rep.cycles = resume->cyclesDone;
+    first = resume->cyclesDone + 1;
+  }
   CycleRecord cur;
-  for (int k = 1; k <= maxCycles; ++k) {
+  for (int k = first; k <= maxCycles; ++k) {
     cur.clear();
     const double t0 = net_.time();
-    const RunReport r = run(period, [&](double t) { record(cur, t - t0); });
+    const RunReport r = run(period, [&](double t) { record(cur, t - t0); }, {}, stop);
     rep.run.steps += r.steps;
     rep.run.wallSeconds += r.wallSeconds;
     rep.run.minStep = std::min(rep.run.minStep, r.minStep);
@@ -108,11 +141,29 @@ Simulation::PeriodicReport Simulation::runPeriodic(double period, int maxCycles,
     }
     if (progress) progress({k, J, r.wallSeconds});
     prev = std::move(signals);
+    const bool last = (k > 1 && J < tol) || k == maxCycles;
+    // Checkpoints only where the run goes on: a run killed while writing its final results
+    // resumes from the cycle before and recomputes the last one.
+    if (atBoundary && !last) {
+      PeriodicState st;
+      snapshot(st);
+      st.cyclesDone = k;
+      st.J = rep.J;
+      st.cycleWallSeconds = rep.cycleWallSeconds;
+      st.previous = prev;
+      st.volumeStart = rep.run.volumeStart;
+      st.steps = rep.run.steps;
+      st.wallSeconds = rep.run.wallSeconds;
+      st.minStep = rep.run.minStep;
+      st.maxStep = rep.run.maxStep;
+      atBoundary(st);
+    }
     if (k > 1 && J < tol) {
       rep.converged = true;
       break;
     }
   }
+
   rep.last = std::move(cur);
   rep.lastTimes = rep.last.t;
   rep.lastProbes.resize(rep.lastTimes.size());
@@ -125,7 +176,8 @@ Simulation::PeriodicReport Simulation::runPeriodic(double period, int maxCycles,
   return rep;
 }
 
-RunReport Simulation::run(double duration, const OnSample& onSample, const Progress& progress) {
+RunReport Simulation::run(double duration, const OnSample& onSample, const Progress& progress,
+                          const std::atomic<bool>* stop) {
   const auto wall0 = std::chrono::steady_clock::now();
   RunReport rep;
   rep.gridNodes = net_.gridNodes();
@@ -150,6 +202,7 @@ RunReport Simulation::run(double duration, const OnSample& onSample, const Progr
                                           dt, net_.time(), v.id(), v.name(), lim.node, dt / lim.dt));
       }
     }
+    if (stop && stop->load()) throw Interrupted(fmt::format("interrupted at t = {:.6f} s", net_.time()));
     const double tStart = t0 + double(k - 1) * dtc;
     for (int s = 0; s < n; ++s) {
       net_.step(dt);

@@ -3,7 +3,9 @@
 // sampling of probes every output interval, and the physical-state check. Knows nothing of files:
 // samples go to a ProbeSink, progress to a callback.
 
+#include <atomic>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -23,6 +25,11 @@ class ProbeSink {
   virtual ~ProbeSink() = default;
   /// One row per probe, in the model's probe order.
   virtual void sample(double t, const std::vector<ProbeValue>& values) = 0;
+};
+
+/// A run stopped on request (SIGINT/SIGTERM); the last cycle boundary is intact.
+struct Interrupted : std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 
 struct RunReport {
@@ -46,7 +53,8 @@ class Simulation {
   using Progress = std::function<void(double t, double tEnd)>;
   using OnSample = std::function<void(double t)>;
   /// Runs [t, t + duration]; calls onSample every output interval (also at the start).
-  RunReport run(double duration, const OnSample& onSample, const Progress& progress = {});
+  RunReport run(double duration, const OnSample& onSample, const Progress& progress = {},
+                const std::atomic<bool>* stop = nullptr);
   /// Same, writing the probes to a sink.
   RunReport run(double duration, ProbeSink* sink, const Progress& progress = {});
 
@@ -68,9 +76,32 @@ class Simulation {
     /// The last cycle, everything.
     CycleRecord last;
   };
+  /// Everything a periodic run needs to continue exactly where it stood at a cycle boundary:
+  /// the network's state, the cycles done, J so far, the last cycle's convergence signals.
+  struct PeriodicState {
+    double time = 0;
+    int cyclesDone = 0;
+    std::vector<double> J, cycleWallSeconds;
+    analysis::CycleSignals previous;
+    std::vector<std::vector<double>> A, Q, coupler;  ///< per vessel, per vessel, per coupler
+    double volumeStart = 0;
+    long long steps = 0;
+    double wallSeconds = 0, minStep = 0, maxStep = 0;
+  };
+  /// Snapshot of the network (A, Q, 0D states, time) into s.
+  void snapshot(PeriodicState& s) const;
+  /// Restores the network from a snapshot (same model).
+  void restore(const PeriodicState& s);
+
+  using CycleBoundary = std::function<void(const PeriodicState&)>;
   /// Runs whole cycles of `period` until J_k < tol or maxCycles; J over the convergence nodes
-  /// of DESIGN.md §7 (CycleRecord::convergenceSignals).
-  PeriodicReport runPeriodic(double period, int maxCycles, double tol, const CycleProgress& progress = {});
+  /// of DESIGN.md §7 (CycleRecord::convergenceSignals). With `resume`, continues that state (the
+  /// network must have been restored from it). `atBoundary` sees the state after every cycle
+  /// that is followed by another (for checkpoints). `stop`, when set from another thread or a signal handler, ends the run
+  /// with Interrupted at the next coupling step.
+  PeriodicReport runPeriodic(double period, int maxCycles, double tol, const CycleProgress& progress = {},
+                             const PeriodicState* resume = nullptr, const CycleBoundary& atBoundary = {},
+                             const std::atomic<bool>* stop = nullptr);
 
   /// Appends the current state to a record (sized on first use).
   void record(CycleRecord& into, double tInCycle) const;

@@ -642,6 +642,35 @@ void readHeart(const json& j, const Units& u, Model& m, Diagnostics& d) {
   m.heart = std::move(h);
 }
 
+/// A closed loop must be one piece: every vessel reachable from the heart through junctions,
+/// beds and the heart itself.
+void checkConnected(const Model& m, Diagnostics& d) {
+  if (!m.heart || m.vessels.empty()) return;
+  const std::size_t n = m.vessels.size();
+  std::vector<std::vector<int>> adj(n);
+  auto link = [&](int a, int b) { adj[a].push_back(b), adj[b].push_back(a); };
+  for (const auto& j : m.junctions)
+    for (std::size_t k = 1; k < j.ends.size(); ++k) link(j.ends[0].vessel, j.ends[k].vessel);
+  for (const auto& b : m.beds) link(b.artery, b.vein);
+  for (int vc : m.heart->venaeCavae) link(m.heart->aorta, vc);
+  std::vector<bool> seen(n, false);
+  std::vector<int> stack = {m.heart->aorta};
+  seen[m.heart->aorta] = true;
+  while (!stack.empty()) {
+    const int v = stack.back();
+    stack.pop_back();
+    for (int w : adj[v])
+      if (!seen[w]) seen[w] = true, stack.push_back(w);
+  }
+  std::vector<std::string> lost;
+  for (std::size_t v = 0; v < n; ++v)
+    if (!seen[v]) lost.push_back(fmt::format("'{}'", m.vessels[v].id));
+  if (!lost.empty())
+    d.error("/vessels", fmt::format("the network is disconnected: {} vessel{} cannot be reached from the heart through "
+                                    "junctions and beds: {}",
+                                    lost.size(), lost.size() == 1 ? "" : "s", Obj::join(lost)));
+}
+
 void checkHeartTiming(const Model& m, Diagnostics& d) {
   if (!m.heart) return;
   if (!m.run.period) {
@@ -748,6 +777,8 @@ json parseJsonFile(const std::string& path) {
       else ++col;
     }
     throw ModelError(path, {{"", fmt::format("malformed JSON at line {}, column {}: {}", line, col, e.what())}});
+  } catch (const json::exception& e) {  // e.g. a number too large for a double (1e999)
+    throw ModelError(path, {{"", fmt::format("unreadable JSON: {}", e.what())}});
   }
 }
 
@@ -811,6 +842,7 @@ Model loadModel(const json& doc, const std::string& file) {
 
   // Cross-checks, once every part has been read.
   if (d.issues.empty()) checkAttachments(m, d);
+  if (d.issues.empty()) checkConnected(m, d);
   checkHeartTiming(m, d);
   const double dtc = m.numerics.couplingDt;
   const double k = m.run.outputInterval / dtc;
@@ -825,6 +857,9 @@ Model loadModel(const json& doc, const std::string& file) {
   }
   for (std::size_t i = 0; i < m.vessels.size(); ++i) {
     const auto& v = m.vessels[i];
+    if (m.numerics.dx > v.length)
+      d.error("/numerics/dx", fmt::format("dx = {:g} m is longer than vessel '{}' ({:g} m): the grid cannot resolve it "
+                                          "(check the units block; dx is in its length unit)", m.numerics.dx, v.id, v.length));
     if (v.length < m.numerics.minCells * 1e-6)
       d.error(fmt::format("/vessels/{}/length", i), fmt::format("vessel '{}': length {:g} m is too short to hold {} cells",
                                                                v.id, v.length, m.numerics.minCells));

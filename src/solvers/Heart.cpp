@@ -146,11 +146,12 @@ std::vector<double> Heart::state() const {
   x.insert(x.end(), s_.P.begin(), s_.P.end());
   x.insert(x.end(), s_.Ql.begin(), s_.Ql.end());
   x.push_back(lastQvc_);
+  x.insert(x.end(), lastP_.begin(), lastP_.end());  // the pressures the ends see, for an exact restart
   return x;
 }
 
 void Heart::setState(const std::vector<double>& x) {
-  const std::size_t need = 12 + s_.P.size() + s_.Ql.size() + 1;
+  const std::size_t need = 12 + s_.P.size() + s_.Ql.size() + 1 + 4;
   if (x.size() != need) throw std::invalid_argument("heart state has the wrong size");
   std::size_t i = 0;
   for (int c = 0; c < 4; ++c) s_.V[c] = x[i++];
@@ -158,7 +159,8 @@ void Heart::setState(const std::vector<double>& x) {
   for (int c = 0; c < 4; ++c) s_.open[c] = x[i++] != 0.0;
   for (auto& p : s_.P) p = x[i++];
   for (auto& q : s_.Ql) q = x[i++];
-  lastQvc_ = x[i];
+  lastQvc_ = x[i++];
+  for (auto& p : lastP_) p = x[i++];
 }
 
 }  // namespace hemoloop::solvers

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
 
 #include "support/TestSupport.hpp"
 
@@ -145,4 +148,68 @@ TEST(Cli, RunWritesLongFormProbesAndSummary) {
   // 0.01 s sampled every 5e-4 s, plus t = 0: 21 rows for the one probe.
   EXPECT_EQ(csv.rows.size(), 21u);
   EXPECT_TRUE(std::filesystem::exists(dir + "/out/summary.json"));
+}
+
+TEST(BadInput, InfiniteValueIsRefused) {
+  // JSON has no Inf; 1e999 overflows to it when parsed.
+  const std::string v = replaced(kVessel, "0.126", "1e999");
+  expectRefused(runModel("inf", modelWith(v)), {"inf.json", "number overflow", "1e999"});
+}
+
+TEST(BadInput, WrongTypeForAnArrayIsRefused) {
+  const std::string text = replaced(modelWith(kVessel), "\"vessels\": [", "\"vessels\": \"none\", \"_old\": [");
+  expectRefused(runModel("wrongtype", text), {"wrongtype.json", "/vessels", "'vessels' must be an array"});
+}
+
+TEST(BadInput, DuplicateVesselIdIsRefused) {
+  const std::string text = replaced(modelWith(kVessel), "\"vessels\": [", std::string("\"vessels\": [") + kVessel + ", ");
+  expectRefused(runModel("duplicate", text), {"duplicate.json", "duplicate vessel id 'carotid'"});
+}
+
+TEST(BadInput, ProbeOnAnUnknownVesselOrBeyondItsEndIsRefused) {
+  std::string text = replaced(modelWith(kVessel), R"({"name": "mid", "vessel": "carotid", "x_rel": 0.5})",
+                              R"({"name": "far", "vessel": "carotid", "x": 0.5}, {"name": "lost", "vessel": "carotdi", "x": 0.0})");
+  expectRefused(runModel("probe", text), {"probe 'far'", "beyond the end of vessel 'carotid'", "probe 'lost'",
+                                          "unknown vessel id 'carotdi'"});
+}
+
+TEST(BadInput, GridSpacingLongerThanAVesselIsRefused) {
+  // 0.5 m against a 0.126 m carotid: most likely a unit mistake.
+  const auto r = runModel("dx", modelWith(kVessel, R"("numerics": {"dx": 0.5}, )"));
+  expectRefused(r, {"dx.json", "/numerics/dx", "longer than vessel 'carotid'"});
+}
+
+TEST(BadInput, OutputIntervalThatIsNotAMultipleOfTheCouplingStepIsRefused) {
+  const std::string text = replaced(modelWith(kVessel), R"("run": {"duration_s": 0.01})",
+                                    R"("run": {"duration_s": 0.01, "output_interval_s": 0.0007})");
+  expectRefused(runModel("interval", text), {"interval.json", "output_interval_s", "whole multiple"});
+}
+
+TEST(BadInput, HeartTimingsThatOverlapThePeriodAreRefused) {
+  // The whole-body model with ventricular contraction + relaxation longer than the 1 s period.
+  auto doc = nlohmann::json::parse(std::ifstream(sourceDir() + "/models/whole_body.json"));
+  doc["heart"]["activation"]["tau_vcp_s"] = 0.9;
+  const auto r = runModel("heart-timing", doc.dump());
+  expectRefused(r, {"heart-timing.json", "/heart/activation/tau_vrp_s", "longer than the period"});
+}
+
+TEST(BadInput, DisconnectedNetworkIsRefused) {
+  // A closed loop plus a tube of its own (with its own ends): the tube is unreachable from the heart.
+  auto doc = nlohmann::json::parse(std::ifstream(sourceDir() + "/models/whole_body.json"));
+  doc["vessels"].push_back({{"id", "island"}, {"law", "artery"}, {"length", 5.0}, {"radius", 0.3}, {"wave_speed", 600.0}, {"P0", 90.0}});
+  doc["boundaries"] = {{{"vessel", "island"}, {"end", "inlet"}, {"type", "closed"}},
+                       {{"vessel", "island"}, {"end", "outlet"}, {"type", "closed"}}};
+  expectRefused(runModel("disconnected", doc.dump()), {"disconnected.json", "disconnected", "'island'"});
+}
+
+TEST(BadInput, UnwritableOutputDirectoryIsReportedBeforeRunning) {
+  // The output "directory" lies under a regular file: it cannot be created (root ignores modes,
+  // so permissions cannot make this case).
+  const std::string dir = scratchDir("bad-output");
+  writeFile(dir + "/m.json", modelWith(kVessel));
+  writeFile(dir + "/afile", "x");
+  const auto r = runHemoloop("run '" + dir + "/m.json' --out '" + dir + "/afile/out' -q");
+  EXPECT_EQ(r.exitCode, 4) << r.output;
+  EXPECT_NE(r.output.find("cannot create output directory"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(dir + "/afile/out"), std::string::npos) << r.output;
 }

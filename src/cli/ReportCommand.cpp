@@ -30,8 +30,9 @@ bool build(const std::string& dir, bool quiet) {
 }  // namespace
 
 int reportCommand(const std::string& dir, bool quiet) {
-  if (!std::filesystem::exists(std::filesystem::path(dir) / "summary.json")) {
-    std::cerr << "error: " << dir << " is not a hemoloop run's output directory (it has no summary.json)\n";
+  const std::filesystem::path d(dir);
+  if (!std::filesystem::exists(d / "summary.json") && !std::filesystem::exists(d / "scaling.json")) {
+    std::cerr << "error: " << dir << " is not a hemoloop run's output directory (it has no summary.json or scaling.json)\n";
     return 2;
   }
   return build(dir, quiet) ? 0 : 4;

@@ -7,7 +7,8 @@
 namespace hemoloop::cli {
 
 /// Builds DIR/report.html. Exit codes: 0 written; 2 DIR is not a run's output directory (no
-/// summary.json); 4 the report could not be built or written (the reason is printed).
+/// summary.json, nor the scaling.json of a scaling run); 4 the report could not be built or
+/// written (the reason is printed).
 int reportCommand(const std::string& dir, bool quiet);
 
 /// The last step of `hemoloop run`: writes DIR/report.html and returns true, or prints a clear

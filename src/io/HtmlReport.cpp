@@ -200,9 +200,17 @@ std::string renderHtmlReport(const json& dataIn, const std::string& plottingJs) 
         f.id, ++n, f.title, *f.paper ? std::string("<span class=\"paper\">") + f.paper + "</span>" : std::string(), f.body,
         f.caption);
   }
+  std::vector<std::string> used;
+  if (!data.value("scaling_only", false)) used.push_back("summary.json");
+  if (data.contains("cycle") && !data["cycle"].is_null()) used.push_back("results.h5");
+  if (data.contains("probes") && !data["probes"].is_null()) used.push_back("probes.csv");
+  if (data.contains("layout") && !data["layout"].is_null()) used.push_back("the model file's layout");
+  if (withScaling) used.push_back("scaling.json");
+  if (data.contains("reference") && data["reference"].value("available", false)) used.push_back("the literature mean flows");
+  std::string sources;
+  for (std::size_t i = 0; i < used.size(); ++i) sources += (i ? ", " : "") + used[i];
   html += "</main>\n<footer class=\"wrap\">Written by hemoloop from " + htmlEscape(data.value("dir", std::string())) +
-          " (summary.json, results.h5, the model file's layout" + (withScaling ? ", scaling.json" : std::string()) +
-          "). Plots drawn with plotly.js" + (libVersion.empty() ? std::string() : " " + libVersion) +
+          " (" + htmlEscape(sources) + "). Plots drawn with plotly.js" + (libVersion.empty() ? std::string() : " " + libVersion) +
           " (MIT licence), inlined in this file: it needs no network.</footer>\n";
   html += "<script type=\"application/json\" id=\"report-data\">" + safe + "</script>\n";
   html += "<script>" + scriptSafe(plottingJs) + "\n</script>\n";

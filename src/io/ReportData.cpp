@@ -417,10 +417,16 @@ json normalizeScaling(const json& raw) {
     return c;
   };
   const std::map<std::string, std::string> metric = {{"p", "p"}, {"s", "S"}, {"e", "E"}, {"closs", "C_Loss"}, {"cvar", "C_Var"}};
+  auto flags = [](const json& v) {  // "measured": [true, false, ...] (else predicted, e.g. by the schedule simulator)
+    json a = json::array();
+    for (const auto& x : v) a.push_back(x.is_boolean() ? x.get<bool>() : x.is_number() ? x.get<double>() != 0 : true);
+    return a;
+  };
   json out = {{"schedulers", json::array()}, {"meta", json::object()}};
   auto fromObject = [&](const std::string& name, const json& o) {
     json s = {{"name", name}};
     for (const auto& [k, v] : o.items()) {
+      if (canon(k) == "measured" && v.is_array()) s["measured"] = flags(v);
       const auto it = metric.find(canon(k));
       if (it == metric.end() || !v.is_array()) continue;
       json arr = json::array();
@@ -476,8 +482,11 @@ json normalizeScaling(const json& raw) {
           fromObject(r.contains("name") ? idString(r["name"]) : r.contains("scheduler") ? idString(r["scheduler"]) : "run", r);
   }
   if (raw.is_object())
-    for (const auto& [k, v] : raw.items())
-      if (k != "schedulers" && (v.is_primitive()) && !looksLikeSeries(v)) out["meta"][k] = v;
+    for (const auto& [k, v] : raw.items()) {
+      if (k != "schedulers" && v.is_primitive() && !looksLikeSeries(v)) out["meta"][k] = v;
+      // The schedule simulator's check at p = 2: {"sjf": {"ratio": predicted / measured, ...}}.
+      if (k == "p2_check" && v.is_object()) out["p2_check"] = v;
+    }
   return out;
 }
 
@@ -485,7 +494,17 @@ json normalizeScaling(const json& raw) {
 
 json collectReportData(const std::string& dirIn, const ReportDataOptions& opt) {
   const fs::path dir(dirIn);
-  const json summary = readJsonFile((dir / "summary.json").string(), "a run's summary; is " + dirIn + " a run's output directory?");
+  json summary;
+  bool scalingOnly = false;
+  if (!fs::exists(dir / "summary.json") && fs::exists(dir / "scaling.json")) {
+    // The output of a scaling run alone: what it ran comes from scaling.json.
+    const json sc = readJsonFile((dir / "scaling.json").string(), "a scaling run's results");
+    summary = {{"model", sc.value("model", std::string("model"))}, {"model_file", sc.value("model_file", std::string())},
+               {"status", "scaling run"}};
+    scalingOnly = true;
+  } else {
+    summary = readJsonFile((dir / "summary.json").string(), "a run's summary; is " + dirIn + " a run's output directory?");
+  }
   if (!summary.is_object()) throw OutputError("report: " + (dir / "summary.json").string() + " is not a JSON object");
 
   json d;
@@ -575,6 +594,9 @@ json collectReportData(const std::string& dirIn, const ReportDataOptions& opt) {
     }
     if (r.has("convergence/J")) d["J"] = r.numbers("convergence/J");
     d["cycle"] = cyc;
+  } else if (scalingOnly) {
+    d["notes"].push_back("the output of a scaling run (no summary.json): only the scaling figure and the body map apply");
+    d["scaling_only"] = true;
   } else {
     // A fixed-length run: its probes over the whole run, from probes.csv.
     d["probes"] = readProbes((dir / "probes.csv").string(), summary.value("probes", json::object()), 1001);

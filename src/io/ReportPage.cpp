@@ -214,27 +214,31 @@ const char* const kScript = R"JS(
     var t = performance.now();
     try { f(); timings[fig] = Math.round(performance.now() - t); } catch (e) { console.error('report figure ' + fig + ': ' + (e && e.stack || e)); state(fig, 'error', 'This figure failed to draw: ' + e); }
   }
-  var noCycle = S.cycles === undefined ? 'Not available for a fixed-length run: the waveforms of a cycle come from a periodic run (results.h5).'
+  var noCycle = D.scaling_only ? 'Not in a scaling run\'s output: the waveforms of a cycle come from `hemoloop run` (results.h5).' :
+                S.cycles === undefined ? 'Not available for a fixed-length run: the waveforms of a cycle come from a periodic run (results.h5).'
                                        : 'Not available: this run wrote no results.h5 (the last cycle of a periodic run).';
 
   // ------------------------------------------------------------ header
   function header() {
     var h = $('summary');
     var done = S.status === 'completed', conv = S.converged === true;
-    var chips = '<span class="chip ' + (done ? 'ok' : 'bad') + '">' + esc(S.status || 'unknown status') + '</span>';
+    var chips = '<span class="chip ' + (done ? 'ok' : S.status === 'failed' ? 'bad' : '') + '">' + esc(S.status || 'unknown status') + '</span>';
     if (S.cycles !== undefined)
       chips += '<span class="chip ' + (conv ? 'ok' : 'warn') + '">' + (conv ? 'converged' : 'not converged') + '</span>';
-    chips += '<span class="chip">' + esc(S.coupling || '') + ' coupling</span>';
-    if (S.cycles === undefined) chips += '<span class="chip">fixed-length run</span>';
+    if (S.coupling) chips += '<span class="chip">' + esc(S.coupling) + ' coupling</span>';
+    if (S.cycles === undefined && !D.scaling_only) chips += '<span class="chip">fixed-length run</span>';
     var J = D.J || [], cards = [];
     function card(k, v, d) { cards.push('<div class="card"><div class="k">' + k + '</div><div class="v">' + v + '</div><div class="d">' + (d || '') + '</div></div>'); }
     if (S.cycles !== undefined)
       card('Cycles', esc(S.cycles), J.length ? 'last J<sub>' + (J.length + 1) + '</sub> = ' + sig(J[J.length - 1], 3) +
            (S.tolerance !== undefined ? (conv ? ' &lt; ' : ' ≥ ') + 'tolerance ' + short(S.tolerance) : '') : 'no J (one cycle)');
-    card('Simulated', num(S.simulated_seconds, 3) + ' s', S.period_s ? 'period ' + num(S.period_s, 3) + ' s' : '');
-    card('Wall time', num(S.wall_seconds, 1) + ' s', S.wall_seconds_per_cycle ? num(S.wall_seconds_per_cycle, 2) + ' s per cycle' : '');
-    card('Grid', num(S.grid_nodes, 0) + ' nodes', S.time_step_s ? 'Δt = ' + sig(S.time_step_s * 1e6, 3) + ' µs · ' + num(S.time_steps, 0) + ' steps' : '');
-    card('Threads', esc(S.threads), 'Δt<sub>c</sub> = ' + sig((S.coupling_dt_s || 0) * 1e3, 2) + ' ms');
+    if (S.simulated_seconds !== undefined) card('Simulated', num(S.simulated_seconds, 3) + ' s', S.period_s ? 'period ' + num(S.period_s, 3) + ' s' : '');
+    if (S.wall_seconds !== undefined) card('Wall time', num(S.wall_seconds, 1) + ' s', S.wall_seconds_per_cycle ? num(S.wall_seconds_per_cycle, 2) + ' s per cycle' : '');
+    if (S.grid_nodes !== undefined) card('Grid', num(S.grid_nodes, 0) + ' nodes', S.time_step_s ? 'Δt = ' + sig(S.time_step_s * 1e6, 3) + ' µs · ' + num(S.time_steps, 0) + ' steps' : '');
+    if (S.threads !== undefined) card('Threads', esc(S.threads), S.coupling_dt_s ? 'Δt<sub>c</sub> = ' + short(S.coupling_dt_s * 1e3) + ' ms' : '');
+    if (D.scaling && D.scaling.meta && D.scaling.meta.cores_measured)
+      card('Scaling', D.scaling.schedulers.length + ' schedulers', 'measured on ' + D.scaling.meta.cores_measured + ' cores' +
+           (D.scaling.meta.p_max ? ', predicted to ' + D.scaling.meta.p_max : ''));
     if (S.blood_volume_ml) {
       var v0 = S.blood_volume_ml.start, v1 = S.blood_volume_ml.end;
       card('Blood volume', num(v1, 1) + ' ml', 'start ' + num(v0, 1) + ' ml · change ' + (v1 - v0 >= 0 ? '+' : '−') + short(Math.abs(v1 - v0)) +
@@ -261,6 +265,7 @@ const char* const kScript = R"JS(
   // ------------------------------------------------------------ Fig. 4: convergence
   function convergence() {
     var J = D.J || [];
+    if (D.scaling_only) return state('convergence', 'not-applicable', 'Not in a scaling run\'s output: convergence is that of `hemoloop run`.');
     if (S.cycles === undefined) return state('convergence', 'not-applicable', 'Not in this run: a fixed-length run has no cycles to converge.');
     if (!J.length) return state('convergence', 'not-applicable', 'Only one cycle ran: J_k compares two consecutive cycles.');
     var k = J.map(function (_, i) { return i + 2; });
@@ -636,12 +641,26 @@ const char* const kScript = R"JS(
     var cols = ['#0d5c8a', '#c62828', '#2e7d32', '#9a6a00', '#7b3fa0', '#00838f', '#5d4037'];
     var pmax = 1;
     sc.schedulers.forEach(function (s) { s.p.forEach(function (p) { if (p > pmax) pmax = p; }); });
-    var panels = [];
+    var panels = [], anyPredicted = false;
     function panel(key, ytitle, ideal, fmt) {
-      var tr = sc.schedulers.map(function (s, i) {
-        return s[key] ? { x: s.p, y: s[key], mode: 'lines+markers', name: s.name, legendgroup: s.name, showlegend: !panels.length,
-                          line: { color: cols[i % cols.length], width: 2 }, marker: { size: 7 }, hovertemplate: s.name + ': %{y:' + fmt + '}<extra></extra>' } : null;
-      }).filter(function (t) { return t; });
+      var tr = [];
+      sc.schedulers.forEach(function (s, i) {
+        if (!s[key]) return;
+        var c = cols[i % cols.length], m = s.measured || s.p.map(function () { return true; });
+        // Measured points: solid line, filled markers; predicted ones (schedule simulator): dashed, open.
+        var pick = function (want) { var x = [], y = [];
+          s.p.forEach(function (p, j) { if (!!m[j] === want || (!want && j + 1 < s.p.length && m[j] && !m[j + 1])) { x.push(p); y.push(s[key][j]); } });
+          return { x: x, y: y }; };
+        var a = pick(true), b = pick(false);
+        if (a.x.length) tr.push({ x: a.x, y: a.y, mode: 'lines+markers', name: s.name + (b.x.length ? ' (measured)' : ''), legendgroup: s.name + 'm',
+          showlegend: !panels.length, line: { color: c, width: 2 }, marker: { size: 7 }, hovertemplate: s.name + ': %{y:' + fmt + '}<extra></extra>' });
+        if (b.x.length > 1 || (b.x.length && !a.x.length)) {
+          anyPredicted = true;
+          tr.push({ x: b.x, y: b.y, mode: 'lines+markers', name: s.name + ' (predicted)', legendgroup: s.name + 'p', showlegend: !panels.length,
+            line: { color: c, width: 1.6, dash: 'dash' }, marker: { size: 6, symbol: 'circle-open' },
+            hovertemplate: s.name + ' predicted: %{y:' + fmt + '}<extra></extra>' });
+        }
+      });
       if (ideal) tr.push({ x: [1, pmax], y: ideal, mode: 'lines', name: 'ideal', legendgroup: 'ideal', showlegend: key === 'S',
                            line: { color: '#9aa5b1', dash: 'dot', width: 1.2 }, hoverinfo: 'skip' });
       panels.push({ traces: tr, x: 'cores p', y: ytitle, title: ytitle, xaxis: { dtick: pmax <= 16 ? 1 : undefined } });
@@ -652,13 +671,28 @@ const char* const kScript = R"JS(
     panel('C_Var', 'C<sub>Var</sub> [%]', null, '.2f');
     var f = subplots(panels, 2, { margin: { l: 60, r: 10, t: 34, b: 48 }, legend: { orientation: 'h', x: 0, y: -0.12 } });
     plot('plot-scaling', f.traces, f.layout);
-    var meta = Object.keys(sc.meta || {}).map(function (k) { return esc(k) + ': ' + esc(sc.meta[k]); }).join(' · ');
+    var meta = Object.keys(sc.meta || {}).filter(function (k) { return k !== 'model_file'; })
+      .map(function (k) { return esc(k) + ': ' + esc(sc.meta[k]); }).join(' · ');
+    if (anyPredicted) captionAdd('scaling', 'Dashed, open markers: predicted by the schedule simulator from the measured task times, beyond the cores measured.');
+    if (sc.p2_check) captionAdd('scaling', 'Simulator check at p = 2 (predicted ÷ measured makespan): ' + Object.keys(sc.p2_check).map(function (k) {
+      return esc(k) + ' ' + sig(sc.p2_check[k].ratio, 3); }).join(', ') + '.');
     captionAdd('scaling', 'From ' + esc(sc.file) + (meta ? ' (' + meta + ')' : '') + '.' +
       (sc.schedulers.some(function (s) { return s.E_derived; }) ? ' E computed as S/p where the file gives none.' : ''));
     state('scaling', 'rendered');
   }
 
   // ------------------------------------------------------------ go
+  if (D.scaling_only && $('fig-scaling')) {  // a scaling run's own output: its figure first
+    var main = $('fig-convergence').parentNode;
+    main.insertBefore($('fig-scaling'), $('fig-convergence'));
+    var nav = document.querySelector('nav.toc .wrap'), link = nav.querySelector('a[href="#fig-scaling"]');
+    if (link) nav.insertBefore(link, nav.firstChild);
+    Array.prototype.forEach.call(document.querySelectorAll('section.figure'), function (sec, i) {  // renumber
+      sec.querySelector('.figno').textContent = 'Figure ' + (i + 1) + '.';
+      var a = nav.querySelector('a[href="#' + sec.id + '"]');
+      if (a) a.textContent = (i + 1) + a.textContent.replace(/^\d+/, '');
+    });
+  }
   header();
   guard('convergence', convergence);
   guard('bodymap', bodymap);

@@ -307,3 +307,24 @@ TEST(HtmlReport, AFixedLengthRunShowsItsProbes) {
   EXPECT_EQ(d["model"]["heart"], false);
   EXPECT_EQ(d["model"]["vessels"], json({"cca"}));
 }
+
+// The output directory of `hemoloop scaling` alone (scaling.json, no summary.json) gets a
+// report too: the scaling figure, measured and predicted points told apart.
+TEST(HtmlReport, AScalingRunsOwnDirectoryGetsAReport) {
+  const std::string dir = scratchDir("html-report/scaling-only");
+  writeFile(dir + "/scaling.json", R"({"model": "Boileau 2015 test 2: common carotid artery",
+      "model_file": ")" + sourceDir() + R"(/models/benchmarks/cca.json", "cores_measured": 2, "p_max": 4,
+      "p2_check": {"sjf": {"predicted_s": 0.05, "measured_s": 0.05, "ratio": 1.0}},
+      "schedulers": {"sjf": {"p": [1, 2, 3, 4], "S": [1, 1.8, 2.5, 3.1], "E": [1, 0.9, 0.83, 0.78], "C_Loss": [0, 4, 8, 12],
+                             "C_Var": [0, 3, 6, 9], "measured": [true, true, false, false], "makespan_s": [1, 0.55, 0.4, 0.32]}}})");
+  const auto r = runHemoloop("report '" + dir + "' -q");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const std::string html = slurp(dir + "/report.html");
+  expectSelfContained(html);
+  expectFigures(html, true);
+  const json d = embeddedData(html);
+  EXPECT_TRUE(d.value("scaling_only", false));
+  EXPECT_EQ(d["scaling"]["schedulers"][0]["measured"], json({true, true, false, false}));
+  EXPECT_DOUBLE_EQ(d["scaling"]["p2_check"]["sjf"]["ratio"].get<double>(), 1.0);
+  EXPECT_EQ(d["summary"]["model"], "Boileau 2015 test 2: common carotid artery");
+}

@@ -47,13 +47,16 @@ function hemo(args, what) {
   return r.status === 0;
 }
 
-// A scaling run's results, as the scaling command is to write them (per scheduler, arrays over p).
+// A scaling run's results in the shape `hemoloop scaling` writes them: per scheduler, arrays over
+// p, measured on the first cores and predicted by the schedule simulator beyond.
+const m = [true, true, false, false, false];
 const scalingFixture = {
-  model: 'whole_body', cycles: 1, note: 'fixture written by the browser test',
+  model: 'whole_body', cores_measured: 2, p_max: 16, split: 1, iterations_per_measurement: 1,
   schedulers: {
-    sjf: { p: [1, 2, 4, 8, 16], S: [1, 1.95, 3.8, 7.1, 12.9], E: [1, 0.975, 0.95, 0.8875, 0.806], C_Loss: [0, 1.2, 2.9, 6.1, 11.5], C_Var: [0, 0.8, 2.1, 4.4, 8.2] },
-    lpt: { p: [1, 2, 4, 8, 16], S: [1, 1.97, 3.88, 7.4, 13.8], E: [1, 0.985, 0.97, 0.925, 0.8625], C_Loss: [0, 0.6, 1.7, 3.9, 7.6], C_Var: [0, 0.4, 1.2, 2.8, 5.3] },
+    sjf: { p: [1, 2, 4, 8, 16], S: [1, 1.95, 3.8, 7.1, 12.9], E: [1, 0.975, 0.95, 0.8875, 0.806], C_Loss: [0, 1.2, 2.9, 6.1, 11.5], C_Var: [0, 0.8, 2.1, 4.4, 8.2], measured: m },
+    lpt: { p: [1, 2, 4, 8, 16], S: [1, 1.97, 3.88, 7.4, 13.8], E: [1, 0.985, 0.97, 0.925, 0.8625], C_Loss: [0, 0.6, 1.7, 3.9, 7.6], C_Var: [0, 0.4, 1.2, 2.8, 5.3], measured: m },
   },
+  p2_check: { sjf: { predicted_s: 0.51, measured_s: 0.5, ratio: 1.02 }, lpt: { predicted_s: 0.5, measured_s: 0.5, ratio: 1.0 } },
 };
 
 async function openReport(context, file, name) {

@@ -127,7 +127,7 @@ const char* const kScript = R"JS(
     return { tickvals: tv, ticktext: tt };
   }
   function axis(title, extra) {
-    return Object.assign({ title: { text: title, standoff: 8 }, gridcolor: '#e9edf2', zeroline: false, showline: true,
+    return Object.assign({ title: { text: title, standoff: 8 }, hoverformat: /^t /.test(title) ? '.3f' : undefined, gridcolor: '#e9edf2', zeroline: false, showline: true,
                            linecolor: '#9aa5b1', ticks: 'outside', tickcolor: '#9aa5b1', ticklen: 4 }, extra || {});
   }
   function layout(extra) {
@@ -323,7 +323,7 @@ const char* const kScript = R"JS(
     var cols = palette(have.length), trQ = [], trP = [];
     have.forEach(function (id, i) {
       var v = V[id];
-      trQ.push({ x: T, y: v.Q[1], mode: 'lines', name: label(v), legendgroup: id, line: { color: cols[i], width: 1.8 }, hovertemplate: '%{y:.2f} ml/s' });
+      trQ.push({ x: T, y: v.Q[1], mode: 'lines', name: label(v), legendgroup: id, line: { color: cols[i], width: 1.8 }, hovertemplate: '%{y:.4~r} ml/s' });
       trP.push({ x: T, y: v.P[1], mode: 'lines', name: label(v), legendgroup: id, showlegend: false, line: { color: cols[i], width: 1.8 }, hovertemplate: '%{y:.1f} mmHg' });
     });
     var f = subplots([{ traces: trQ, x: 't in cycle [s]', y: 'Q [ml/s]', title: 'Flow at the midpoints' },
@@ -349,7 +349,7 @@ const char* const kScript = R"JS(
       var p = byName[name];
       var f = subplots([{ traces: [{ x: PR.t, y: p.P, mode: 'lines', name: 'P', line: { color: '#0d5c8a', width: 2 }, hovertemplate: '%{y:.2f} mmHg' }],
                          x: 't [s]', y: 'P [mmHg]', title: 'Pressure' },
-                        { traces: [{ x: PR.t, y: p.Q, mode: 'lines', name: 'Q', line: { color: '#c62828', width: 2 }, hovertemplate: '%{y:.4f} ml/s' }],
+                        { traces: [{ x: PR.t, y: p.Q, mode: 'lines', name: 'Q', line: { color: '#c62828', width: 2 }, hovertemplate: '%{y:.4~r} ml/s' }],
                          x: 't [s]', y: 'Q [ml/s]', title: 'Flow (positive inlet → outlet)' }], 2, { margin: { l: 60, r: 10, t: 34, b: 48 }, showlegend: false });
       pending.push(Plotly.react($('plot-vessel'), f.traces, f.layout, CONFIG));
       $('vessel-info').textContent = PR.series.length + ' probes, ' + PR.t.length + ' of ' + PR.samples_full + ' output times shown';
@@ -380,7 +380,7 @@ const char* const kScript = R"JS(
       for (var s = 0; s < 3; s++) {
         var w = s === 1 ? 2.2 : 1.4;
         trP.push({ x: T, y: v.P[s], mode: 'lines', name: siteName[s], legendgroup: siteName[s], line: { color: siteCol[s], width: w }, hovertemplate: '%{y:.2f} mmHg' });
-        trQ.push({ x: T, y: v.Q[s], mode: 'lines', name: siteName[s], legendgroup: siteName[s], line: { color: siteCol[s], width: w }, hovertemplate: '%{y:.3f} ml/s', showlegend: false });
+        trQ.push({ x: T, y: v.Q[s], mode: 'lines', name: siteName[s], legendgroup: siteName[s], line: { color: siteCol[s], width: w }, hovertemplate: '%{y:.4~r} ml/s', showlegend: false });
       }
       var color = LAW[v.law] || LAW.unknown;
       var f = subplots([{ traces: trP, x: 't in cycle [s]', y: 'P [mmHg]', title: 'Pressure' },
@@ -578,8 +578,9 @@ const char* const kScript = R"JS(
         var r = box.getBoundingClientRect();
         tip.style.display = 'block';
         tip.innerHTML = tipHtml(ln, frame);
+        // Beside the cursor, over the side panel if need be; to its left only at the window's edge.
         var x = e.clientX - r.left + 14, y = e.clientY - r.top + 12;
-        if (x + tip.offsetWidth > r.width) x = e.clientX - r.left - tip.offsetWidth - 10;
+        if (e.clientX + 14 + tip.offsetWidth > document.documentElement.clientWidth - 8) x = Math.max(4, e.clientX - r.left - tip.offsetWidth - 10);
         tip.style.left = x + 'px'; tip.style.top = y + 'px';
       });
       ln.el.addEventListener('mouseleave', function () { hovered = null; tip.style.display = 'none'; });
@@ -591,7 +592,7 @@ const char* const kScript = R"JS(
       lines.forEach(function (ln) { if (ln.v === v) { selEl = ln.el; ln.el.classList.add('sel'); } });
       var c = LAW[v.law] || LAW.unknown;
       var p = Plotly.react($('plot-bodymap-trace'), [
-        { x: T, y: v.Q[1], mode: 'lines', name: 'flow', line: { color: c, width: 2 }, hovertemplate: '%{y:.2f} ml/s' },
+        { x: T, y: v.Q[1], mode: 'lines', name: 'flow', line: { color: c, width: 2 }, hovertemplate: '%{y:.4~r} ml/s' },
         { x: T, y: v.P[1], mode: 'lines', name: 'pressure', xaxis: 'x2', yaxis: 'y2', line: { color: '#52606d', width: 1.6 }, hovertemplate: '%{y:.1f} mmHg' }],
         layout({ title: title(esc(label(v)) + ' · midpoint (click another vessel)'), hovermode: 'x', margin: { l: 60, r: 12, t: 30, b: 40 }, showlegend: false,
           xaxis: axis('', { anchor: 'y', matches: 'x2', showticklabels: false }), yaxis: axis('Q [ml/s]', { anchor: 'x', domain: [0.53, 1] }),

@@ -530,7 +530,12 @@ json collectReportData(const std::string& dirIn, const ReportDataOptions& opt) {
   d["cycle"] = nullptr;
   d["heart"] = nullptr;
   d["J"] = summary.value("J", json::array());
-  if (fs::exists(h5)) {
+  // results.h5 belongs to this run only if the run was periodic and completed: a failed or a
+  // fixed-length run writes none, and one left in DIR is an earlier run's.
+  const bool periodicDone = summary.contains("cycles") && summary.value("status", std::string("completed")) == "completed";
+  if (fs::exists(h5) && !periodicDone)
+    d["notes"].push_back("results.h5 in this directory is from an earlier run (this run wrote none): not shown");
+  if (fs::exists(h5) && periodicDone) {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     H5Reader r(h5.string());
     std::vector<hsize_t> dims;

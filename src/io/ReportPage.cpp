@@ -121,6 +121,8 @@ const char* const kScript = R"JS(
   }
   function short(v) { return v === null || v === undefined || !isFinite(v) ? '–' : String(Number(Number(v).toPrecision(3))); }
   function logTicks(vals) {  // 1, 2, 5 x 10^k across the data, labelled as plain numbers
+    vals = vals.filter(function (v) { return v > 0 && isFinite(v); });
+    if (!vals.length) return {};
     var lo = Math.min.apply(null, vals), hi = Math.max.apply(null, vals), tv = [], tt = [];
     for (var k = Math.floor(Math.log10(lo)) - 1; k <= Math.ceil(Math.log10(hi)); k++)
       [1, 2, 5].forEach(function (m) { var x = m * Math.pow(10, k); if (x >= lo / 2.2 && x <= hi * 2.2) { tv.push(x); tt.push(k < -3 || k > 4 ? x.toExponential(0) : String(Number(x.toPrecision(1)))); } });

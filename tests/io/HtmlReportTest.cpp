@@ -291,9 +291,11 @@ TEST(HtmlReport, AWholeBodySizedCycleStaysUnder10MB) {
 // knows from the model file which figures are "not in this model".
 TEST(HtmlReport, AFixedLengthRunShowsItsProbes) {
   const std::string dir = scratchDir("html-report/fixed-length");
+  // A periodic run first leaves a results.h5 in DIR: the fixed-length run's page must not show it.
+  ASSERT_EQ(runHemoloop("run '" + sourceDir() + "/models/benchmarks/cca.json' --out '" + dir + "' -q").exitCode, 0);
   const auto r = runHemoloop("run '" + sourceDir() + "/models/benchmarks/cca.json' --duration 0.05 --out '" + dir + "' -q");
   ASSERT_EQ(r.exitCode, 0) << r.output;
-  EXPECT_FALSE(fs::exists(dir + "/results.h5"));
+  EXPECT_TRUE(fs::exists(dir + "/results.h5"));
   const std::string html = slurp(dir + "/report.html");
   expectSelfContained(html);
   expectFigures(html, false);
@@ -306,6 +308,7 @@ TEST(HtmlReport, AFixedLengthRunShowsItsProbes) {
   EXPECT_GT(d["probes"]["t"].size(), 50u);
   EXPECT_EQ(d["model"]["heart"], false);
   EXPECT_EQ(d["model"]["vessels"], json({"cca"}));
+  EXPECT_NE(d["notes"].dump().find("earlier run"), std::string::npos) << d["notes"].dump();
 }
 
 // The output directory of `hemoloop scaling` alone (scaling.json, no summary.json) gets a

@@ -22,6 +22,8 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# sqrt without errno lets the interior loops vectorise; NaN and Inf are checked explicitly.
+add_compile_options(-fno-math-errno)
 
 # One library holds every concern; each folder under src/ is one of them (see README).
 file(GLOB_RECURSE HEMOLOOP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
@@ -84,6 +86,18 @@ if(HEMOLOOP_BUILD_TESTS)
   # Serial: its whole-body run and its page-open timing do not share the cores with other tests.
   set_tests_properties(report_browser PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
   # --- end HTML report browser test ---
+endif()
+
+# libFuzzer target on the model loader (clang only): make fuzz.
+option(HEMOLOOP_FUZZ "Build the model-loader fuzzer (needs clang)" OFF)
+if(HEMOLOOP_FUZZ)
+  add_executable(model_loader_fuzzer ${CMAKE_SOURCE_DIR}/fuzz/model_loader_fuzzer.cpp
+    ${CMAKE_SOURCE_DIR}/src/model/ModelLoader.cpp ${CMAKE_SOURCE_DIR}/src/model/Waveform.cpp
+    ${CMAKE_SOURCE_DIR}/src/model/OpenBFImporter.cpp ${CMAKE_SOURCE_DIR}/src/physics/TubeLaw.cpp)
+  target_include_directories(model_loader_fuzzer PRIVATE ${CMAKE_SOURCE_DIR}/src)
+  target_compile_options(model_loader_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
+  target_link_options(model_loader_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(model_loader_fuzzer PRIVATE nlohmann_json::nlohmann_json fmt::fmt yaml-cpp)
 endif()
 
 if(HEMOLOOP_BUILD_BENCH)

@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS  ?= $(shell nproc)
 OUT   ?= out
 
-.PHONY: demo test bench deps build clean
+.PHONY: demo test bench sanitize fuzz deps build clean
 
 demo: build
 	./$(BUILD)/hemoloop run --out $(OUT)
@@ -17,6 +17,25 @@ bench: deps
 	cmake --build $(BUILD) -j $(JOBS)
 	./$(BUILD)/hemoloop_bench
 	HEMOLOOP=$(BUILD)/hemoloop bench/whole_body.sh
+
+# The test suite built with AddressSanitizer and UndefinedBehaviorSanitizer (the long whole-body,
+# ADAN56, browser and iteration suites excluded: they add minutes, not coverage).
+SAN_FLAGS = -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+sanitize: deps
+	cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS="$(SAN_FLAGS)" \
+	  -DCMAKE_EXE_LINKER_FLAGS="$(SAN_FLAGS)"
+	cmake --build build-sanitize -j $(JOBS) --target hemoloop_tests hemoloop
+	cd build-sanitize && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  ./hemoloop_tests --gtest_filter='-WholeBody.*:Adan56*:CycleIteration*:Scaling*:Resume.Killed*:*Report*'
+
+# libFuzzer on the model loader for FUZZ_SECONDS (default 300), corpus seeded from models/.
+FUZZ_SECONDS ?= 300
+fuzz: deps
+	CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEMOLOOP_FUZZ=ON -DHEMOLOOP_BUILD_TESTS=OFF
+	cmake --build build-fuzz -j $(JOBS) --target model_loader_fuzzer
+	mkdir -p build-fuzz/corpus && cp models/*.json models/benchmarks/*.json build-fuzz/corpus/
+	./build-fuzz/model_loader_fuzzer build-fuzz/corpus -max_total_time=$(FUZZ_SECONDS) -max_len=65536 -timeout=10 \
+	  -print_final_stats=1
 
 deps:
 	./scripts/install-deps.sh

@@ -16,6 +16,7 @@ PKGS=(
   libbenchmark-dev      # kernels' benchmarks
   python3 python3-yaml  # model generation script, openBF YAML reading in tests
   time                  # bench/whole_body.sh: peak resident memory
+  clang libclang-rt-14-dev   # make fuzz: libFuzzer on the model loader
 )
 # --- HTML report (issue 7): the browser test's headless Chromium, and Node.js + npm for the
 # plotting library inlined into report.html and the test's driver (package.json, npm ci). A

@@ -34,7 +34,7 @@ fuzz: deps
 	CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEMOLOOP_FUZZ=ON -DHEMOLOOP_BUILD_TESTS=OFF
 	cmake --build build-fuzz -j $(JOBS) --target model_loader_fuzzer
 	mkdir -p build-fuzz/corpus && cp models/*.json models/benchmarks/*.json build-fuzz/corpus/
-	./build-fuzz/model_loader_fuzzer build-fuzz/corpus -max_total_time=$(FUZZ_SECONDS) -max_len=65536 -timeout=10 \
+	./build-fuzz/model_loader_fuzzer build-fuzz/corpus -seed=1 -max_total_time=$(FUZZ_SECONDS) -max_len=65536 -timeout=10 \
 	  -print_final_stats=1
 
 deps:

@@ -19,7 +19,8 @@ constexpr char kMagic[8] = {'H', 'L', 'C', 'K', 'P', 'T', '0', '1'};
 class Out {
  public:
   explicit Out(std::FILE* f) : f_(f) {}
-  void raw(const void* p, std::size_t n) { ok_ = ok_ && std::fwrite(p, 1, n, f_) == n; }
+  // n = 0 comes with p = nullptr (an empty vector's data()): passing that to fwrite is undefined.
+  void raw(const void* p, std::size_t n) { ok_ = ok_ && (n == 0 || std::fwrite(p, 1, n, f_) == n); }
   void u64(std::uint64_t x) { raw(&x, sizeof x); }
   void f64(double x) { raw(&x, sizeof x); }
   void vec(const std::vector<double>& v) {
@@ -41,7 +42,7 @@ class In {
  public:
   In(std::FILE* f, std::string path) : f_(f), path_(std::move(path)) {}
   void raw(void* p, std::size_t n) {
-    if (std::fread(p, 1, n, f_) != n) throw OutputError(fmt::format("{}: truncated or corrupt checkpoint", path_));
+    if (n != 0 && std::fread(p, 1, n, f_) != n) throw OutputError(fmt::format("{}: truncated or corrupt checkpoint", path_));
   }
   std::uint64_t u64() {
     std::uint64_t x;

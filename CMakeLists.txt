@@ -86,6 +86,15 @@ if(HEMOLOOP_BUILD_TESTS)
   # Serial: its whole-body run and its page-open timing do not share the cores with other tests.
   set_tests_properties(report_browser PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
   # --- end HTML report browser test ---
+  # --- model file JSON Schema test: every shipped model validates against docs/model.schema.json
+  # (ajv, npm devDependency), and deliberately broken documents are rejected.
+  if(HEMOLOOP_NODE AND EXISTS "${CMAKE_SOURCE_DIR}/node_modules/ajv")
+    add_test(NAME model_schema COMMAND ${HEMOLOOP_NODE} ${CMAKE_SOURCE_DIR}/tests/schema/validate_models.js ${CMAKE_SOURCE_DIR})
+  else()
+    message(WARNING "hemoloop: node or node_modules/ajv missing: the model_schema test will fail (run npm install)")
+    add_test(NAME model_schema COMMAND sh -c "echo 'model_schema: needs node and node_modules/ajv: run npm install'; exit 1")
+  endif()
+  # --- end model file JSON Schema test ---
 endif()
 
 # libFuzzer target on the model loader (clang only): make fuzz.

@@ -49,7 +49,12 @@ void Network::partition(int workers) {
     bool vessel;
   };
   std::vector<Item> items;
-  for (std::size_t v = 0; v < vessels_.size(); ++v) items.push_back({double(vessels_[v].nodes()), int(v), true});
+  // Per-node cost from bench/kernels.cpp: a tapered vein's interior costs ~1.6x the others'.
+  for (std::size_t v = 0; v < vessels_.size(); ++v) {
+    const auto& ve = vessels_[v];
+    const bool heavy = ve.law().kind() == physics::LawKind::Vein && ve.wall(0).A0 != ve.wall(ve.cells()).A0;
+    items.push_back({double(ve.nodes()) * (heavy ? 1.6 : 1.0), int(v), true});
+  }
   for (std::size_t c = 0; c < couplers_.size(); ++c) items.push_back({couplers_[c].get() == heart_ ? 60.0 : 4.0, int(c), false});
   std::stable_sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.cost > b.cost; });
   chunks_.assign(static_cast<std::size_t>(workers), {});
@@ -59,9 +64,22 @@ void Network::partition(int workers) {
     load[w] += it.cost;
     (it.vessel ? chunks_[w].vessels : chunks_[w].couplers).push_back(it.index);
   }
-  // The solve phase has only couplers: junction and end solves cost about the same each.
+  // The solve phase has only couplers: a junction's Newton solve costs about three single-end
+  // solves (bench/kernels.cpp), the heart's several.
   solveChunks_.assign(static_cast<std::size_t>(workers), {});
-  for (std::size_t c = 0; c < couplers_.size(); ++c) solveChunks_[c % static_cast<std::size_t>(workers)].push_back(int(c));
+  std::vector<std::pair<double, int>> solves;
+  for (std::size_t c = 0; c < couplers_.size(); ++c) {
+    const Coupler* p = couplers_[c].get();
+    const bool junction = std::find(junctions_.begin(), junctions_.end(), p) != junctions_.end();
+    solves.push_back({junction ? 3.0 : (p == heart_ ? 4.0 : 1.0), int(c)});
+  }
+  std::stable_sort(solves.begin(), solves.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<double> sload(static_cast<std::size_t>(workers), 0.0);
+  for (const auto& [cost, c] : solves) {
+    const auto w = static_cast<std::size_t>(std::min_element(sload.begin(), sload.end()) - sload.begin());
+    sload[w] += cost;
+    solveChunks_[w].push_back(c);
+  }
   partitionedFor_ = workers;
 }
 

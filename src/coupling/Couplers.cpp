@@ -26,22 +26,7 @@ void JunctionCoupler::solve(double, double, std::vector<Vessel>& v) {
   imbalance_ = imb;
 }
 
-namespace {
-solvers::RlcBed makeBed(const model::BedSpec& s) {
-  std::array<solvers::RlcCompartment, 3> c;
-  solvers::RlcBed::State init;
-  for (int k = 0; k < 3; ++k) {
-    c[k] = {s.c[k].R, s.c[k].L, s.c[k].C};
-    init.P[k] = s.c[k].Pinit;
-  }
-  // Branch flows start at the steady values of the initial pressures.
-  for (int k = 0; k < 2; ++k) init.Q[k] = (init.P[k] - init.P[k + 1]) / c[k].R;
-  init.Q[2] = init.Q[1];
-  return solvers::RlcBed(c, s.Rin, init);
-}
-}  // namespace
-
-BedCoupler::BedCoupler(const model::BedSpec& spec) : spec_(spec), bed_(makeBed(spec)) {}
+BedCoupler::BedCoupler(const model::BedSpec& spec) : spec_(spec), bed_(solvers::RlcBed::fromSpec(spec)) {}
 
 void BedCoupler::advance(double, double dt, const std::vector<Vessel>& v) {
   const auto& a = v[spec_.artery];

@@ -27,18 +27,6 @@ inline double lerp(const std::vector<double>& x, long long n, double f) {
   return f >= 1.0 ? x[n] : (1.0 - f) * x[n - 1] + f * x[n];
 }
 
-solvers::RlcBed makeBed(const model::BedSpec& s) {
-  // As BedCoupler: branch flows start at the steady values of the initial pressures.
-  std::array<solvers::RlcCompartment, 3> c;
-  solvers::RlcBed::State init;
-  for (int k = 0; k < 3; ++k) {
-    c[k] = {s.c[k].R, s.c[k].L, s.c[k].C};
-    init.P[k] = s.c[k].Pinit;
-  }
-  for (int k = 0; k < 2; ++k) init.Q[k] = (init.P[k] - init.P[k + 1]) / c[k].R;
-  init.Q[2] = init.Q[1];
-  return solvers::RlcBed(c, s.Rin, init);
-}
 
 bool totalPressureAt(const model::Model& m, const model::JunctionSpec& j) {
   using JP = model::Numerics::JunctionPressure;
@@ -82,7 +70,7 @@ CycleIteration::CycleIteration(const model::Model& m, IterationOptions opt) : mo
       own(m.junctions[j].ends[e], {EndKind::Junction, int(j), int(e)});
   std::map<int, int> drainOf;
   for (std::size_t b = 0; b < m.beds.size(); ++b) {
-    beds_.push_back(makeBed(m.beds[b]));
+    beds_.push_back(solvers::RlcBed::fromSpec(m.beds[b]));
     own({m.beds[b].artery, End::Outlet}, {EndKind::BedArtery, int(b), -1});
     auto it = drainOf.find(m.beds[b].vein);
     if (it == drainOf.end()) {

@@ -1,5 +1,7 @@
 #include "model/ModelLoader.hpp"
 
+#include "model/DidYouMean.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -23,21 +25,6 @@ std::string formatIssues(const std::string& file, const std::vector<ModelIssue>&
   std::string s = fmt::format("{}: {} error{} in the model", file, issues.size(), issues.size() == 1 ? "" : "s");
   for (const auto& i : issues) s += fmt::format("\n  {}: {}: {}", file, i.path.empty() ? "/" : i.path, i.message);
   return s;
-}
-
-std::size_t editDistance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> d(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t prev = d[0];
-    d[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t cur = d[j];
-      d[j] = std::min({d[j] + 1, d[j - 1] + 1, prev + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      prev = cur;
-    }
-  }
-  return d[b.size()];
 }
 
 std::string valueText(const json& v) {
@@ -192,15 +179,9 @@ class Obj {
     return s;
   }
   static std::string suggestion(const std::string& k, const std::vector<std::string>& options) {
-    std::string best;
-    std::size_t bd = 1000;
-    for (const auto& o : options) {
-      const std::size_t d = editDistance(k, o);
-      if (d < bd) bd = d, best = o;
-    }
-    if (!best.empty() && bd <= std::max<std::size_t>(2, k.size() / 3)) return fmt::format(" (did you mean '{}'?)", best);
-    return "";
+    return didYouMean(k, options);
   }
+
 
  private:
   const json& j_;

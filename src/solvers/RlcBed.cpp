@@ -8,6 +8,18 @@ RlcBed::RlcBed(std::array<RlcCompartment, 3> c, double Rin, State initial) : c_(
     if (c_[k].L == 0.0) s_.Q[k] = flow(s_, k);
 }
 
+RlcBed RlcBed::fromSpec(const model::BedSpec& s) {
+  std::array<RlcCompartment, 3> c;
+  State init;
+  for (int k = 0; k < 3; ++k) {
+    c[k] = {s.c[k].R, s.c[k].L, s.c[k].C};
+    init.P[k] = s.c[k].Pinit;
+  }
+  for (int k = 0; k < 2; ++k) init.Q[k] = (init.P[k] - init.P[k + 1]) / c[k].R;
+  init.Q[2] = init.Q[1];
+  return RlcBed(c, s.Rin, init);
+}
+
 double RlcBed::flow(const State& s, int k) const {
   if (k == 2 || c_[k].L > 0.0) return s.Q[k];
   return (s.P[k] - s.P[k + 1]) / c_[k].R;

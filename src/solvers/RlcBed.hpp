@@ -19,6 +19,8 @@
 
 #include <array>
 
+#include "model/Model.hpp"
+
 namespace hemoloop::solvers {
 
 struct RlcCompartment {
@@ -33,6 +35,8 @@ class RlcBed {
   };
 
   RlcBed(std::array<RlcCompartment, 3> c, double Rin, State initial);
+  /// From a model's bed, branch flows starting at the steady values of the initial pressures.
+  static RlcBed fromSpec(const model::BedSpec& spec);
 
   /// Advances by dt with inflow Qin [m³/s] and outflow pressure Pout [Pa] held fixed
   /// (advanceCompartments, then the venule branch against Pout).

@@ -213,3 +213,15 @@ TEST(BadInput, UnwritableOutputDirectoryIsReportedBeforeRunning) {
   EXPECT_NE(r.output.find("cannot create output directory"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find(dir + "/afile/out"), std::string::npos) << r.output;
 }
+
+TEST(OutputSafety, FullDiskIsReportedNotCrashed) {
+  // A 200 kB tmpfs as the output directory: the CCA run's results do not fit. The run must say
+  // which file could not be written and why, and exit 4 — no crash, no silent truncation.
+  const std::string dir = scratchDir("full-disk");
+  if (std::system(("mount -t tmpfs -o size=200k tmpfs '" + dir + "' 2>/dev/null").c_str()) != 0)
+    GTEST_SKIP() << "cannot mount a small tmpfs here (needs root)";
+  const auto r = runHemoloop("run '" + sourceDir() + "/models/benchmarks/cca.json' --out '" + dir + "' -q");
+  std::system(("umount '" + dir + "'").c_str());
+  EXPECT_EQ(r.exitCode, 4) << r.output;
+  EXPECT_NE(r.output.find("No space left on device"), std::string::npos) << r.output;
+}

@@ -128,7 +128,7 @@ int runCommand(const RunOptions& optIn) {
       return 1;
     }
     try {
-      iteration.emplace(m, coupling::IterationOptions{opt.scheduler, threads, opt.split});
+      iteration.emplace(m, coupling::IterationOptions{opt.scheduler, threads, opt.split, opt.relaxation});
     } catch (const std::invalid_argument& e) {
       std::cerr << "error: " << e.what() << "\n";
       return 1;

@@ -55,6 +55,10 @@ static int mainImpl(int argc, char** argv) {
       ->check(CLI::IsMember({"monolithic", "iteration"}))->capture_default_str();
   run->add_option("--scheduler", ro.scheduler, "--coupling iteration: task scheduler sjf, lpt or steal.")
       ->check(CLI::IsMember({"sjf", "lpt", "steal"}))->capture_default_str();
+  run->add_option("--relax", ro.relaxation,
+                  "--coupling iteration: under-relax what the subsystems exchange, next = w*new + (1-w)*previous\n"
+                  "(1 = eq. 25 as written; the periodic state is the same).")
+      ->check(CLI::Range(0.01, 1.0))->capture_default_str();
   run->add_option("--split", ro.split, "--coupling iteration: cut each junction (R) task into this many sub-intervals.")
       ->check(CLI::PositiveNumber)->capture_default_str();
 

@@ -386,6 +386,17 @@ IterationTiming CycleIteration::iterate(CycleRecord* record) {
   IterationTiming it;
   it.report = ex.run(tasks_);
   rec_ = nullptr;
+  if (opt_.relaxation != 1.0) {
+    const double w = opt_.relaxation;
+    auto blend = [w](std::vector<double>& now, const std::vector<double>& before) {
+      for (std::size_t i = 0; i < now.size() && i < before.size(); ++i) now[i] = w * now[i] + (1.0 - w) * before[i];
+    };
+    for (std::size_t j = 0; j < cur_.Win.size(); ++j)
+      for (std::size_t e = 0; e < cur_.Win[j].size(); ++e) blend(cur_.Win[j][e], prev_.Win[j][e]);
+    for (std::size_t b = 0; b < cur_.Pal.size(); ++b) blend(cur_.Pal[b], prev_.Pal[b]), blend(cur_.Qvn[b], prev_.Qvn[b]);
+    blend(cur_.Qav, prev_.Qav);
+    blend(cur_.Pra, prev_.Pra);
+  }
   std::swap(prev_, cur_);
   t0_ += period_;
   ++iteration_;

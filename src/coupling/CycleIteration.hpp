@@ -48,6 +48,9 @@ struct IterationOptions {
   std::string scheduler = "sjf";  ///< sjf, lpt, steal
   int threads = 1;                ///< p
   int split = 1;                  ///< each R task cut into this many sub-interval parts
+  /// Under-relaxation of what the subsystems exchange (junction invariants, bed and heart series):
+  /// next input = ω·new + (1 − ω)·previous. 1 is eq. 25 as written; the fixed point is the same.
+  double relaxation = 1.0;
 };
 
 /// Timing of one iteration's task set.

@@ -461,12 +461,7 @@ Simulation::PeriodicReport CycleIteration::runPeriodic(int maxIterations, double
       break;
     }
   }
-  rep.last = std::move(cur);
-  rep.lastTimes = rep.last.t;
-  rep.lastProbes.resize(rep.lastTimes.size());
-  for (std::size_t s = 0; s < rep.lastTimes.size(); ++s)
-    for (std::size_t p = 0; p < model_.probes.size(); ++p)
-      rep.lastProbes[s].push_back({rep.last.probeP[p][s], rep.last.probeQ[p][s], rep.last.probeA[p][s]});
+  rep.keepLastCycle(std::move(cur));
   rep.run.endTime = t0_;
   rep.run.volumeEnd = volume();
   int nodes = 0;

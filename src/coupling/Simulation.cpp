@@ -83,6 +83,15 @@ void Simulation::record(CycleRecord& r, double tInCycle) const {
   }
 }
 
+void Simulation::PeriodicReport::keepLastCycle(CycleRecord&& record) {
+  last = std::move(record);
+  lastTimes = last.t;
+  lastProbes.assign(lastTimes.size(), {});
+  for (std::size_t s = 0; s < lastTimes.size(); ++s)
+    for (std::size_t p = 0; p < last.probeP.size(); ++p)
+      lastProbes[s].push_back({last.probeP[p][s], last.probeQ[p][s], last.probeA[p][s]});
+}
+
 void Simulation::snapshot(PeriodicState& s) const {
   s.time = net_.time();
   s.A.clear(), s.Q.clear(), s.coupler.clear();
@@ -164,12 +173,7 @@ Simulation::PeriodicReport Simulation::runPeriodic(double period, int maxCycles,
     }
   }
 
-  rep.last = std::move(cur);
-  rep.lastTimes = rep.last.t;
-  rep.lastProbes.resize(rep.lastTimes.size());
-  for (std::size_t s = 0; s < rep.lastTimes.size(); ++s)
-    for (std::size_t p = 0; p < model_.probes.size(); ++p)
-      rep.lastProbes[s].push_back({rep.last.probeP[p][s], rep.last.probeQ[p][s], rep.last.probeA[p][s]});
+  rep.keepLastCycle(std::move(cur));
   rep.run.endTime = net_.time();
   rep.run.volumeEnd = net_.volume();
   rep.run.gridNodes = net_.gridNodes();

@@ -75,6 +75,8 @@ class Simulation {
     std::vector<std::vector<ProbeValue>> lastProbes;
     /// The last cycle, everything.
     CycleRecord last;
+    /// Keeps `record` as the last cycle and fills lastTimes / lastProbes from its probes.
+    void keepLastCycle(CycleRecord&& record);
   };
   /// Everything a periodic run needs to continue exactly where it stood at a cycle boundary:
   /// the network's state, the cycles done, J so far, the last cycle's convergence signals.

@@ -7,7 +7,7 @@ OUT   ?= out
 
 demo: build
 	./$(BUILD)/hemoloop run --out $(OUT)
-	@echo "results: $(OUT)/ (summary.json, probes.csv)"
+	@echo "results in $(OUT)/: report.html (open in a browser), summary.json, results.h5, probes.csv, heart.csv, beds.csv"
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)

@@ -229,7 +229,9 @@ TEST(OpenBFImporter, Adan56ProbesMatchTheOpenBFResultLabels) {
   EXPECT_EQ(refSites.size(), 385u);
   for (const auto& s : refSites) EXPECT_TRUE(probes.count(s)) << s;
   for (const auto& p : m.probes)
-    if (p.name == "aortic_arch_I_0.5") EXPECT_DOUBLE_EQ(p.x, 0.5 * 0.0744137655);
+    if (p.name == "aortic_arch_I_0.5") {
+      EXPECT_DOUBLE_EQ(p.x, 0.5 * 0.0744137655);
+    }
 }
 
 // The synthetic network converts: R0 (uniform), h0 given, gamma_profile, Pout; junction at node 2.
@@ -249,8 +251,9 @@ TEST(OpenBFImporter, SmallNetworkConvertsWithEveryMappedKey) {
   EXPECT_DOUBLE_EQ(left.zeta, 2.0);                                 // gamma_profile absent: openBF's 2
   EXPECT_DOUBLE_EQ(m.vessels[m.vesselIndex("parent")].zeta, 9.0);   // gamma_profile: 9
   for (const auto& b : m.boundaries)
-    if (b.kind == model::BoundarySpec::Kind::Windkessel3 && m.vessels[b.at.vessel].id == "right")
+    if (b.kind == model::BoundarySpec::Kind::Windkessel3 && m.vessels[b.at.vessel].id == "right") {
       EXPECT_DOUBLE_EQ(b.Pout, 500.0);  // Pout
+    }
   EXPECT_DOUBLE_EQ(*m.run.period, 1.0);
   EXPECT_DOUBLE_EQ(m.numerics.dx, 0.01);  // L/M
 }

@@ -1,5 +1,6 @@
 // Executor: who runs what may change, what is computed may not. Most checks are exact (counts,
 // results, bookkeeping identities); the single timing check only uses guarantees of sleep_for.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -60,7 +61,7 @@ struct MiniIteration {
     }
     for (int j = 0; j < kJunctions; ++j) {
       Task t;
-      t.id = "J" + std::to_string(j);
+      t.id = fmt::format("J{}", j);
       t.kind = TaskKind::R;
       t.expectedSeconds = 6.0;
       t.work = [this, j] { runSamples(j, 0, kSamples); };

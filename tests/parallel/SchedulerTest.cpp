@@ -1,5 +1,6 @@
 // Schedulers: every expected makespan is derived by hand in the comment above it, or by a brute
 // force over all assignments (the optimum) in the bound test.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -98,7 +99,7 @@ TEST(SchedListScheduling, TiesAreBrokenByWorkerIndexThenTaskOrder) {
 //   k = 4 (2.5 ×4): 5 | 5, then 2.5 → w0, w1, w0, w1 → 10. Splitting restores the balance.
 TEST(SchedSplit, SplittingTheLongRTaskRestoresSjfBalance) {
   std::vector<Task> tasks{timed(TaskKind::R, 10.0, "J1")};
-  for (int i = 0; i < 10; ++i) tasks.push_back(timed(TaskKind::F, 1.0, "V" + std::to_string(i)));
+  for (int i = 0; i < 10; ++i) tasks.push_back(timed(TaskKind::F, 1.0, fmt::format("V{}", i)));
   const SjfScheduler sjf;
   const LptScheduler lpt;
   EXPECT_DOUBLE_EQ(sjf.plan(tasks, 2).expectedMakespanSeconds, 15.0);

@@ -16,11 +16,13 @@ namespace {
 
 constexpr char kMagic[8] = {'H', 'L', 'C', 'K', 'P', 'T', '0', '1'};
 
+/// The checkpoint's bytes, built in memory and written in one atomic step.
 class Out {
  public:
-  explicit Out(std::FILE* f) : f_(f) {}
-  // n = 0 comes with p = nullptr (an empty vector's data()): passing that to fwrite is undefined.
-  void raw(const void* p, std::size_t n) { ok_ = ok_ && (n == 0 || std::fwrite(p, 1, n, f_) == n); }
+  // n = 0 comes with p = nullptr (an empty vector's data()): passing that to append is undefined.
+  void raw(const void* p, std::size_t n) {
+    if (n) bytes_.append(static_cast<const char*>(p), n);
+  }
   void u64(std::uint64_t x) { raw(&x, sizeof x); }
   void f64(double x) { raw(&x, sizeof x); }
   void vec(const std::vector<double>& v) {
@@ -31,11 +33,10 @@ class Out {
     u64(v.size());
     for (const auto& x : v) vec(x);
   }
-  bool ok() const { return ok_; }
+  const std::string& bytes() const { return bytes_; }
 
  private:
-  std::FILE* f_;
-  bool ok_ = true;
+  std::string bytes_;
 };
 
 class In {
@@ -75,10 +76,7 @@ class In {
 
 void writeCheckpoint(const std::string& dir, const coupling::Simulation::PeriodicState& s, const nlohmann::json& info) {
   const std::string path = (std::filesystem::path(dir) / "checkpoint.bin").string();
-  const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw OutputError(fmt::format("cannot write checkpoint {}: {}", tmp, std::strerror(errno)));
-  Out o(f);
+  Out o;
   o.raw(kMagic, sizeof kMagic);
   o.f64(s.time);
   o.u64(static_cast<std::uint64_t>(s.cyclesDone));
@@ -94,16 +92,8 @@ void writeCheckpoint(const std::string& dir, const coupling::Simulation::Periodi
   o.f64(s.wallSeconds);
   o.f64(s.minStep);
   o.f64(s.maxStep);
-  const bool ok = o.ok() && std::fflush(f) == 0;
-  const int err = errno;
-  const bool closed = std::fclose(f) == 0;
-  if (!ok || !closed) {
-    std::remove(tmp.c_str());
-    throw OutputError(fmt::format("writing checkpoint {} failed: {}", path, std::strerror(err)));
-  }
   // The state first, then its description: checkpoint.json always describes a complete .bin.
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw OutputError(fmt::format("cannot move {} into place: {}", path, std::strerror(errno)));
+  writeFileAtomically(path, o.bytes());
   nlohmann::json j = info;
   j["cycles_done"] = s.cyclesDone;
   j["time_s"] = s.time;

@@ -11,10 +11,13 @@
 namespace hemoloop::io {
 
 void writeJsonAtomically(const std::string& path, const nlohmann::json& doc) {
+  writeFileAtomically(path, doc.dump(2) + "\n");
+}
+
+void writeFileAtomically(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) throw OutputError(fmt::format("cannot write {}: {}", tmp, std::strerror(errno)));
-  const std::string text = doc.dump(2) + "\n";
   const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size() && std::fflush(f) == 0;
   const int err = errno;
   const bool closed = std::fclose(f) == 0;

@@ -8,7 +8,11 @@
 
 namespace hemoloop::io {
 
-/// Throws io::OutputError (see ProbeCsvWriter.hpp) on any failure.
+/// Writes `bytes` to path + ".tmp", then renames it over `path`. Throws io::OutputError (see
+/// ProbeCsvWriter.hpp) on any failure, leaving the previous file intact.
+void writeFileAtomically(const std::string& path, const std::string& bytes);
+
+/// writeFileAtomically of the document, indented.
 void writeJsonAtomically(const std::string& path, const nlohmann::json& doc);
 
 /// Creates `dir` (and parents) and checks that a file can be written there; throws OutputError

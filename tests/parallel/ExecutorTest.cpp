@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include "parallel/SleepingTasks.hpp"
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -81,18 +83,7 @@ struct MiniIteration {
   }
 };
 
-std::vector<Task> sleepingTasks(const std::vector<int>& millis) {
-  std::vector<Task> out;
-  for (std::size_t i = 0; i < millis.size(); ++i) {
-    Task t;
-    t.id = "sleep" + std::to_string(i);
-    t.expectedSeconds = millis[i] / 1000.0;
-    const int ms = millis[i];
-    t.work = [ms] { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); };
-    out.push_back(std::move(t));
-  }
-  return out;
-}
+using hemoloop::test::sleepingTasks;
 
 }  // namespace
 

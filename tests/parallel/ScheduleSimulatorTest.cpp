@@ -1,6 +1,8 @@
 // ScheduleSimulator: predictions derived by hand, and one comparison against a real execution.
 #include <gtest/gtest.h>
 
+#include "parallel/SleepingTasks.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -72,15 +74,7 @@ TEST(SimulatorPredict, StaticPlansOnEstimatesStealOnActualTimes) {
 TEST(SimulatorVsExecutor, SleepingTasksAtTwoWorkers) {
   const int u = 30;  // ms
   const std::vector<int> millis{4 * u, 3 * u, 2 * u, 2 * u, u, u, u};
-  std::vector<Task> tasks;
-  for (std::size_t i = 0; i < millis.size(); ++i) {
-    Task t;
-    t.id = "sleep" + std::to_string(i);
-    t.expectedSeconds = millis[i] / 1000.0;
-    const int ms = millis[i];
-    t.work = [ms] { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); };
-    tasks.push_back(std::move(t));
-  }
+  std::vector<Task> tasks = hemoloop::test::sleepingTasks(millis);
   const LptScheduler lpt;
   const Prediction predicted = ScheduleSimulator::fromTasks(tasks).predict(lpt, 2);
   EXPECT_NEAR(predicted.makespanSeconds, 7 * u / 1000.0, 1e-12);

@@ -45,6 +45,7 @@ class EndCoupler final : public Coupler {
   std::vector<double> state() const override { return c_->state(); }
   void setState(const std::vector<double>& s) override { c_->setState(s); }
   std::string describe() const override { return what_; }
+  int vessel() const { return vessel_; }
 
  private:
   int vessel_;

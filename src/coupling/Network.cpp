@@ -1,5 +1,8 @@
 #include "coupling/Network.hpp"
 
+#include "solvers/EndSolver.hpp"
+
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <fmt/format.h>
@@ -13,10 +16,17 @@ namespace hemoloop::coupling {
 Network::Network(const model::Model& m) {
   vessels_.reserve(m.vessels.size());
   for (const auto& v : m.vessels) vessels_.emplace_back(v, m.blood, m.numerics);
-  for (const auto& b : m.boundaries)
+  local_ = m.numerics.timeStepping == model::Numerics::TimeStepping::Local;
+  forcedStep_ = m.numerics.timeStep;
+  vesselBoundaries_.assign(vessels_.size(), {});
+  coupledEnd_.assign(vessels_.size(), {true, true});
+  for (const auto& b : m.boundaries) {
+    vesselBoundaries_[b.at.vessel].push_back(int(couplers_.size()));
+    coupledEnd_[b.at.vessel][b.at.end == model::End::Inlet ? 0 : 1] = false;
     couplers_.push_back(std::make_unique<EndCoupler>(
         b.at.vessel, solvers::makeEndCondition(b),
         fmt::format("boundary at vessel '{}' {}", m.vessels[b.at.vessel].id, model::endName(b.at.end))));
+  }
   for (const auto& j : m.junctions) {
     using JP = model::Numerics::JunctionPressure;
     const JP mode = m.numerics.junctionPressure;
@@ -37,6 +47,11 @@ Network::Network(const model::Model& m) {
     auto c = std::make_unique<HeartCoupler>(*m.heart, m.run.period.value_or(1.0));
     heart_ = c.get();
     couplers_.push_back(std::move(c));
+  }
+  initialStableStep_ = stableStep(m.numerics.cfl).dt;
+  for (std::size_t c = m.boundaries.size(); c < couplers_.size(); ++c) {
+    coupled_.push_back(int(c));
+    if (dynamic_cast<const BedCoupler*>(couplers_[c].get()) || couplers_[c].get() == heart_) zeroD_.push_back(int(c));
   }
 }
 
@@ -81,6 +96,132 @@ void Network::partition(int workers) {
     solveChunks_[w].push_back(c);
   }
   partitionedFor_ = workers;
+}
+
+void Network::partitionLocal(int workers) {
+  // As `partition`, with a vessel's cost its nodes times its own sub-steps per interval (at the
+  // initial state; the ratios barely change over a cycle).
+  auto lpt = [workers](std::vector<std::pair<double, int>> items) {
+    std::stable_sort(items.begin(), items.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::vector<std::vector<int>> chunks(static_cast<std::size_t>(workers));
+    std::vector<double> load(static_cast<std::size_t>(workers), 0.0);
+    for (const auto& [cost, i] : items) {
+      const auto w = static_cast<std::size_t>(std::min_element(load.begin(), load.end()) - load.begin());
+      load[w] += cost;
+      chunks[w].push_back(i);
+    }
+    return chunks;
+  };
+  std::vector<std::pair<double, int>> vs, zd, cs;
+  for (std::size_t v = 0; v < vessels_.size(); ++v) {
+    const auto& ve = vessels_[v];
+    const bool heavy = ve.law().kind() == physics::LawKind::Vein && ve.wall(0).A0 != ve.wall(ve.cells()).A0;
+    vs.push_back({double(ve.nodes()) * (heavy ? 1.6 : 1.0) * ve.maxCharacteristicRate(), int(v)});
+  }
+  for (int c : zeroD_) zd.push_back({couplers_[c].get() == heart_ ? 15.0 : 1.0, c});
+  for (int c : coupled_) {
+    const bool junction = dynamic_cast<const JunctionCoupler*>(couplers_[c].get()) != nullptr;
+    cs.push_back({junction ? 3.0 : (couplers_[c].get() == heart_ ? 4.0 : 1.0), c});
+  }
+  localChunks_ = lpt(vs);
+  zeroDChunks_ = lpt(zd);
+  coupledChunks_ = lpt(cs);
+  localPartitionedFor_ = workers;
+}
+
+int Network::advanceVesselLocal(int vi, double dtc, double cfl) {
+  Vessel& v = vessels_[vi];
+  const int N = v.cells();
+  // The interior's rate was taken at the end of the previous interval (its couplers change only
+  // the two end nodes since).
+  const double rate = interiorRate_[vi] > 0.0
+                          ? std::max({interiorRate_[vi], v.maxCharacteristicRate(0, 0), v.maxCharacteristicRate(N, N)})
+                          : v.maxCharacteristicRate();
+  const int n = forcedStep_ ? std::max(1, int(std::lround(dtc / *forcedStep_)))
+                            : std::max(1, int(std::ceil(dtc * rate / cfl - 1e-12)));
+  const double h = dtc / n;
+  // The incoming invariant of each coupled end, from the state its coupler left at t.
+  static constexpr model::End kEnds[2] = {model::End::Inlet, model::End::Outlet};
+  double win[2] = {0.0, 0.0};
+  for (int e = 0; e < 2; ++e)
+    if (coupledEnd_[vi][e]) {
+      const int i = v.endNode(kEnds[e]);
+      const double s = e == 0 ? -1.0 : 1.0;
+      win[e] = v.Q[i] / v.A[i] - s * v.gamma(i, v.A[i]);
+    }
+  for (int s = 0; s < n; ++s) {
+    const double ta = t_ + double(s) * h, tb = s + 1 == n ? t_ + dtc : t_ + double(s + 1) * h;
+    for (int c : vesselBoundaries_[vi]) couplers_[c]->advance(ta, h, vessels_);
+    v.computeOutgoingInvariants(h);
+    v.stepInterior(h);
+    for (int c : vesselBoundaries_[vi]) {
+      try {
+        couplers_[c]->solve(tb, h, vessels_);
+      } catch (const std::runtime_error& err) {
+        throw SimulationError(fmt::format("{}, t = {:.6f} s: {}", couplers_[c]->describe(), tb, err.what()));
+      }
+    }
+    if (s + 1 == n) break;  // the coupled ends are solved by their couplers at t + Δt_c
+    for (int e = 0; e < 2; ++e) {
+      if (!coupledEnd_[vi][e]) continue;
+      const model::End end = kEnds[e];
+      const solvers::OutgoingRelation rel(v.law(), v.endWall(end), v.rho(), v.invariantMode(), v.outgoingInvariant(end),
+                                          e == 0 ? -1.0 : 1.0);
+      try {
+        const auto st = solvers::solveNonReflectingEnd(rel, win[e]);
+        v.setEnd(end, st.A, st.Q);
+      } catch (const std::runtime_error& err) {
+        throw SimulationError(fmt::format("vessel '{}' {} (local time stepping), t = {:.6f} s: {}", v.id(),
+                                          model::endName(end), tb, err.what()));
+      }
+    }
+  }
+  // The next interval's interior rate, which is not finite exactly when a node is not physical.
+  interiorRate_[vi] = v.maxCharacteristicRate(1, N - 1);
+  badNode_[vi] = std::isfinite(interiorRate_[vi]) ? -1 : v.firstBadNode();
+  return n;
+}
+
+Network::IntervalReport Network::advanceInterval(double dtc, double cfl) {
+  const int workers = std::max(1, tbb::this_task_arena::max_concurrency());
+  if (workers != localPartitionedFor_) partitionLocal(workers);
+  if (zeroDSubsteps_ == 0) {
+    // The 0D elements' RK4 step: the network's global step of the model's initial state (fixed
+    // for the run, so a resumed run takes the same steps), as the cycle iteration does.
+    zeroDSubsteps_ = forcedStep_ ? std::max(1, int(std::lround(dtc / *forcedStep_)))
+                                 : std::max(1, int(std::ceil(dtc / initialStableStep_ - 1e-12)));
+    substeps_.assign(vessels_.size(), 0);
+    badNode_.assign(vessels_.size(), -1);
+    interiorRate_.assign(vessels_.size(), 0.0);
+  }
+  const int zeroDSubsteps = zeroDSubsteps_;
+  // A. 0D states over the interval from the 1D end values at t (phase B writes those ends).
+  const double h0 = dtc / zeroDSubsteps;
+  tbb::parallel_for(std::size_t(0), zeroDChunks_.size(), [&](std::size_t w) {
+    for (int c : zeroDChunks_[w])
+      for (int s = 0; s < zeroDSubsteps; ++s) couplers_[c]->advance(t_ + double(s) * h0, h0, vessels_);
+  }, tbb::static_partitioner());
+  // B. Every vessel alone over the interval.
+  tbb::parallel_for(std::size_t(0), localChunks_.size(), [&](std::size_t w) {
+    for (int v : localChunks_[w]) substeps_[v] = advanceVesselLocal(v, dtc, cfl);
+  }, tbb::static_partitioner());
+  // C. Coupled ends at t + Δt_c.
+  const double tNew = t_ + dtc;
+  tbb::parallel_for(std::size_t(0), coupledChunks_.size(), [&](std::size_t w) {
+    for (int ci : coupledChunks_[w]) {
+      Coupler& c = *couplers_[ci];
+      try {
+        c.solve(tNew, dtc, vessels_);
+      } catch (const std::runtime_error& err) {
+        throw SimulationError(fmt::format("{}, t = {:.6f} s: {}", c.describe(), tNew, err.what()));
+      }
+    }
+  }, tbb::static_partitioner());
+  t_ = tNew;
+  IntervalReport rep{0, zeroDSubsteps};
+  for (std::size_t v = 0; v < vessels_.size(); ++v) rep.nodeUpdates += (long long)substeps_[v] * vessels_[v].nodes();
+  checkedByInterval_ = true;
+  return rep;
 }
 
 Network::StepLimit Network::stableStep(double cfl) const {
@@ -134,8 +275,23 @@ int Network::gridNodes() const {
 }
 
 void Network::checkPhysical() const {
-  for (const auto& v : vessels_) {
-    const int i = v.firstBadNode();
+  // After advanceInterval each vessel task has already scanned its interior; the ends its
+  // couplers set are checked here.
+  std::vector<int> bad = badNode_;
+  if (checkedByInterval_) {
+    for (std::size_t v = 0; v < vessels_.size(); ++v) {
+      const auto& ve = vessels_[v];
+      for (int i : {0, ve.cells()})
+        if (bad[v] < 0 && (!(ve.A[i] > 0.0) || !std::isfinite(ve.A[i]) || !std::isfinite(ve.Q[i]))) bad[v] = i;
+    }
+  } else {
+    bad.assign(vessels_.size(), -1);
+    tbb::parallel_for(std::size_t(0), vessels_.size(), [&](std::size_t v) { bad[v] = vessels_[v].firstBadNode(); });
+  }
+  checkedByInterval_ = false;
+  for (std::size_t k = 0; k < vessels_.size(); ++k) {
+    const auto& v = vessels_[k];
+    const int i = bad[k];
     if (i < 0) continue;
     const int j = i > 0 ? i - 1 : (v.nodes() > 1 ? 1 : 0);
     throw SimulationError(fmt::format(

@@ -7,7 +7,10 @@
 // Each phase touches disjoint data per vessel or per end, so it runs in parallel and the result
 // does not depend on the number of threads.
 
+#include <algorithm>
+#include <array>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -43,6 +46,26 @@ class Network {
   /// One step of length dt (caller guarantees stability).
   void step(double dt);
 
+  /// Local time stepping (numerics.time_stepping = "local"): one coupling interval t → t + Δt_c in
+  /// which every vessel takes its own stable steps h_v = Δt_c / n_v (n_v from its own Courant
+  /// limit at t), instead of all vessels taking the network's smallest step:
+  ///   A. beds and heart: `zeroDSubsteps` RK4 steps over Δt_c with the 1D end values of t;
+  ///   B. each vessel alone: its n_v steps; its boundary conditions (flow, pressure, Windkessel)
+  ///      stepped with it; an end coupled to a junction, bed or the heart takes, at the inner
+  ///      sub-steps, the incoming invariant of that end's last coupled solve (held);
+  ///   C. junctions, beds and the heart solve their ends at t + Δt_c, as in `step`.
+  /// What it costs: a coupled end sees its neighbours only every Δt_c (first order in Δt_c, where
+  /// `step` couples every step). The 0D sub-steps: the global step count of the initial state.
+  struct IntervalReport {
+    long long nodeUpdates = 0;  ///< Σ n_v · nodes_v
+    int zeroDSubsteps = 0;      ///< the 0D elements' RK4 steps (the finest vessel's count)
+  };
+  IntervalReport advanceInterval(double dtc, double cfl);
+  bool localStepping() const { return local_; }
+  /// Call after writing vessel states from outside (a restored checkpoint): drops what
+  /// advanceInterval kept from the last interval.
+  void stateReplaced() { std::fill(interiorRate_.begin(), interiorRate_.end(), 0.0); }
+
   /// Blood volume: Σ ∫A dx of the vessels plus the 0D compliances' volumes [m³].
   double volume() const;
   int gridNodes() const;
@@ -69,6 +92,22 @@ class Network {
   std::vector<Chunk> chunks_;
   std::vector<std::vector<int>> solveChunks_;
   int partitionedFor_ = 0;
+
+  // Local time stepping (advanceInterval).
+  void partitionLocal(int workers);
+  int advanceVesselLocal(int v, double dtc, double cfl);  ///< returns n_v
+  std::vector<int> substeps_, badNode_;                  ///< [vessel] of the last interval
+  std::vector<double> interiorRate_;                     ///< [vessel] (|u|+c)/Δx over nodes 1 … N−1 after it
+  int zeroDSubsteps_ = 0;
+  double initialStableStep_ = 0;
+  mutable bool checkedByInterval_ = false;  ///< badNode_ is current (checkPhysical consumes it)
+  bool local_ = false;
+  std::optional<double> forcedStep_;
+  std::vector<std::vector<int>> vesselBoundaries_;  ///< [vessel] its EndCouplers
+  std::vector<std::array<bool, 2>> coupledEnd_;     ///< [vessel][inlet, outlet] closed by a junction, bed or heart
+  std::vector<int> zeroD_, coupled_;                ///< couplers with a 0D state; couplers solved at Δt_c
+  std::vector<std::vector<int>> localChunks_, zeroDChunks_, coupledChunks_;
+  int localPartitionedFor_ = 0;
 
   std::vector<solvers::Vessel> vessels_;
   std::vector<std::unique_ptr<Coupler>> couplers_;

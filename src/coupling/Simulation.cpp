@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <stdexcept>
+#include <tbb/parallel_for.h>
 
 namespace hemoloop::coupling {
 
@@ -55,7 +56,9 @@ void Simulation::record(CycleRecord& r, double tInCycle) const {
     if (r.hasHeart) r.pulmonaryP.resize(net_.heart()->heart().compartments());
   }
   r.t.push_back(tInCycle);
-  for (std::size_t v = 0; v < vs.size(); ++v) {
+  // Per vessel in parallel (each writes only its own series): this runs every sample, between
+  // the steps' parallel phases, and would otherwise be serial.
+  tbb::parallel_for(std::size_t(0), vs.size(), [&](std::size_t v) {
     const int nodes[3] = {0, vs[v].cells() / 2, vs[v].cells()};
     for (int s = 0; s < 3; ++s) {
       // The midpoint by interpolation when the cell count is odd.
@@ -63,7 +66,7 @@ void Simulation::record(CycleRecord& r, double tInCycle) const {
                             : solvers::Vessel::Sample{vs[v].A[nodes[s]], vs[v].Q[nodes[s]], vs[v].pressure(nodes[s])};
       r.P[v][s].push_back(x.P), r.Q[v][s].push_back(x.Q), r.A[v][s].push_back(x.A);
     }
-  }
+  });
   for (std::size_t b = 0; b < net_.beds().size(); ++b) {
     const auto& bed = net_.beds()[b]->bed();
     for (int c = 0; c < 3; ++c) r.bedP[b][c].push_back(bed.state().P[c]), r.bedQ[b][c].push_back(bed.flow(bed.state(), c));
@@ -109,6 +112,7 @@ void Simulation::restore(const PeriodicState& s) {
   }
   for (std::size_t c = 0; c < s.coupler.size(); ++c) net_.couplers()[c]->setState(s.coupler[c]);
   net_.setTime(s.time);
+  net_.stateReplaced();
 }
 
 Simulation::PeriodicReport Simulation::runPeriodic(double period, int maxCycles, double tol,
@@ -137,6 +141,7 @@ Simulation::PeriodicReport Simulation::runPeriodic(double period, int maxCycles,
     const double t0 = net_.time();
     const RunReport r = run(period, [&](double t) { record(cur, t - t0); }, {}, stop);
     rep.run.steps += r.steps;
+    rep.run.nodeUpdates += r.nodeUpdates;
     rep.run.wallSeconds += r.wallSeconds;
     rep.run.minStep = std::min(rep.run.minStep, r.minStep);
     rep.run.maxStep = std::max(rep.run.maxStep, r.maxStep);
@@ -194,8 +199,9 @@ RunReport Simulation::run(double duration, const OnSample& onSample, const Progr
   if (onSample) onSample(net_.time());
   auto lastProgress = wall0;
   for (long long k = 1; k <= macro; ++k) {
-    const int n = substeps();
-    const double dt = dtc / n;
+    // Local time stepping finds each vessel's step inside its own task (no serial sweep here).
+    int n = net_.localStepping() ? 0 : substeps();
+    double dt = n ? dtc / n : model_.numerics.timeStep.value_or(0.0);
     if (model_.numerics.timeStep) {
       // A forced step must stay stable as the state evolves.
       const auto lim = net_.stableStep(1.0);
@@ -208,9 +214,16 @@ RunReport Simulation::run(double duration, const OnSample& onSample, const Progr
     }
     if (stop && stop->load()) throw Interrupted(fmt::format("interrupted at t = {:.6f} s", net_.time()));
     const double tStart = t0 + double(k - 1) * dtc;
-    for (int s = 0; s < n; ++s) {
-      net_.step(dt);
-      net_.setTime(tStart + double(s + 1) * dt);  // no drift from repeated addition
+    if (net_.localStepping()) {
+      const auto ir = net_.advanceInterval(dtc, model_.numerics.cfl);
+      rep.nodeUpdates += ir.nodeUpdates;
+      n = ir.zeroDSubsteps, dt = dtc / n;
+    } else {
+      for (int s = 0; s < n; ++s) {
+        net_.step(dt);
+        net_.setTime(tStart + double(s + 1) * dt);  // no drift from repeated addition
+      }
+      rep.nodeUpdates += (long long)n * rep.gridNodes;
     }
     net_.setTime(t0 + double(k) * dtc);
     rep.steps += n;

@@ -35,6 +35,7 @@ struct Interrupted : std::runtime_error {
 struct RunReport {
   double endTime = 0;
   long long steps = 0;
+  long long nodeUpdates = 0;  ///< Σ over steps of the grid nodes advanced
   double minStep = 0, maxStep = 0;  ///< [s]
   double volumeStart = 0, volumeEnd = 0;  ///< [m³]
   int gridNodes = 0;

@@ -119,6 +119,11 @@ struct Numerics {
   /// for reproducing openBF's results.
   enum class JunctionPressure { Total, Static, OpenBF };
   JunctionPressure junctionPressure = JunctionPressure::Total;
+  /// Global: every vessel and 0D element takes the network's smallest stable step. Local: each
+  /// vessel its own stable step within Δt_c, ends coupled to other elements only at multiples of
+  /// Δt_c (coupling/Network.hpp says what that costs in accuracy).
+  enum class TimeStepping { Global, Local };
+  TimeStepping timeStepping = TimeStepping::Global;
 };
 
 struct RunSpec {

@@ -792,6 +792,8 @@ Model loadModel(const json& doc, const std::string& file) {
       m.numerics.junctionPressure = *s == "total"    ? Numerics::JunctionPressure::Total
                                     : *s == "static" ? Numerics::JunctionPressure::Static
                                                      : Numerics::JunctionPressure::OpenBF;
+    if (auto s = o.string("time_stepping", false, {"global", "local"}))
+      m.numerics.timeStepping = *s == "local" ? Numerics::TimeStepping::Local : Numerics::TimeStepping::Global;
     if (auto s = o.string("riemann_invariant", false, {"exact", "paper"}))
       m.numerics.invariant = *s == "paper" ? physics::InvariantMode::Paper : physics::InvariantMode::Exact;
     o.finish();

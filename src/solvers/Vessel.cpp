@@ -72,6 +72,7 @@ Vessel::Vessel(const model::VesselSpec& spec, const model::Blood& blood, const m
   Qh_.resize(nn - 1);
   Gh_.resize(nn - 1);
   Sh_.resize(nn - 1);
+  rate_.resize(nn);
 }
 
 Vessel::Sample Vessel::sampleAt(double x) const {
@@ -84,9 +85,43 @@ Vessel::Sample Vessel::sampleAt(double x) const {
   return {Ai, Qi, Pi};
 }
 
-double Vessel::maxCharacteristicRate() const {
+namespace {
+
+/// (|u| + c) at n points into r, with c² = (K/ρ) a ψ'(a) written out per law (as
+/// TubeLaw::waveSpeed: ½√a for the artery, 10 a¹⁰ + 1.5 a^{−3/2} for the vein) so the loop
+/// vectorises; the maximum is taken afterwards.
+template <bool Vein>
+void characteristicSpeeds(int n, const double* __restrict A, const double* __restrict Q, const double* __restrict invA0,
+                          const double* __restrict KA0r, double* __restrict r) {
+  for (int i = 0; i < n; ++i) {
+    const double a = A[i] * invA0[i];
+    const double s = std::sqrt(a);
+    double apsiPrime;
+    if constexpr (Vein) {
+      const double a2 = a * a, a4 = a2 * a2, a10 = a4 * a4 * a2;
+      apsiPrime = 10.0 * a10 + 1.5 / (a * s);
+    } else {
+      apsiPrime = 0.5 * s;
+    }
+    r[i] = std::abs(Q[i] / A[i]) + std::sqrt(KA0r[i] * invA0[i] * apsiPrime);
+  }
+}
+
+}  // namespace
+
+double Vessel::maxCharacteristicRate() const { return maxCharacteristicRate(0, n_); }
+
+double Vessel::maxCharacteristicRate(int first, int last) const {
+  const int n = last - first + 1;
+  double* r = rate_.data();
+  const auto i = static_cast<std::size_t>(first);
+  if (law_.kind() == physics::LawKind::Vein)
+    characteristicSpeeds<true>(n, &A[i], &Q[i], &cN_.invA0[i], &cN_.KA0r[i], r);
+  else
+    characteristicSpeeds<false>(n, &A[i], &Q[i], &cN_.invA0[i], &cN_.KA0r[i], r);
+  // Written so that a NaN anywhere makes the rate NaN (the caller's step check then fails loudly).
   double m = 0.0;
-  for (int i = 0; i <= n_; ++i) m = std::max(m, std::abs(Q[i] / A[i]) + waveSpeed(i));
+  for (int i = 0; i < n; ++i) m = r[i] > m || r[i] != r[i] ? r[i] : m;
   return m / dx_;
 }
 

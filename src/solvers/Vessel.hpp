@@ -52,6 +52,9 @@ class Vessel {
 
   /// Largest (|u| + c)/Δx over the nodes: the stable step is cfl / that.
   double maxCharacteristicRate() const;
+  /// The same over nodes first … last. Not finite exactly when one of them is not physical
+  /// (A ≤ 0, NaN, Inf in A or Q), so it doubles as the check of firstBadNode.
+  double maxCharacteristicRate(int first, int last) const;
   /// Node at which (|u| + c)/Δx is largest.
   int fastestNode() const;
 
@@ -117,6 +120,7 @@ class Vessel {
   std::vector<double> dA0_, dK_, dA0H_, dKH_;
   // Scratch for the step (no allocation per step).
   std::vector<double> G_, S_, Ah_, Qh_, Gh_, Sh_;
+  mutable std::vector<double> rate_;  ///< scratch of maxCharacteristicRate (one vessel, one thread)
   double wIn_ = 0, wOut_ = 0;
 };
 

@@ -18,8 +18,10 @@ struct Site {
   std::string probe, reference;
 };
 
-void checkCase(const std::string& modelFile, const std::vector<Site>& sites) {
-  const auto m = model::loadModelFile(test::sourceDir() + "/models/benchmarks/" + modelFile);
+void checkCase(const std::string& modelFile, const std::vector<Site>& sites,
+               model::Numerics::TimeStepping stepping = model::Numerics::TimeStepping::Global) {
+  auto m = model::loadModelFile(test::sourceDir() + "/models/benchmarks/" + modelFile);
+  m.numerics.timeStepping = stepping;
   coupling::Simulation sim(m);
   const auto rep = sim.runPeriodic(*m.run.period, *m.run.cycles, m.run.tolerance);
   ASSERT_TRUE(rep.converged) << "J after " << rep.cycles << " cycles: " << rep.J.back();
@@ -52,6 +54,16 @@ TEST(BoileauBenchmark, AorticBifurcationMatchesFiniteVolumeReference) {
   checkCase("aortic_bifurcation.json", {{"aorta_mid", "aortic_bifurcation/ref_FV_aorta_mid_lastcycle.csv"},
                                         {"junction", "aortic_bifurcation/ref_FV_junction_lastcycle.csv"},
                                         {"iliac_mid", "aortic_bifurcation/ref_FV_iliac_mid_lastcycle.csv"}});
+}
+
+TEST(BoileauBenchmark, AorticBifurcationWithLocalTimeSteppingMatchesFiniteVolumeReference) {
+  // Local time stepping couples the junction only every Δt_c (here 10 of the iliacs' steps): the
+  // same bounds must hold, or the speed-up is not worth having.
+  checkCase("aortic_bifurcation.json",
+            {{"aorta_mid", "aortic_bifurcation/ref_FV_aorta_mid_lastcycle.csv"},
+             {"junction", "aortic_bifurcation/ref_FV_junction_lastcycle.csv"},
+             {"iliac_mid", "aortic_bifurcation/ref_FV_iliac_mid_lastcycle.csv"}},
+            model::Numerics::TimeStepping::Local);
 }
 
 TEST(BoileauBenchmark, CompareCommandPrintsTheFourMeasures) {

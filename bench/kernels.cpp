@@ -54,6 +54,21 @@ BENCHMARK(BM_LaxWendroffArteryTapered);
 BENCHMARK(BM_LaxWendroffVein);
 BENCHMARK(BM_LaxWendroffVeinTapered);
 
+// The Courant sweep a vessel does once per coupling interval ((|u| + c)/Δx at every node).
+static void characteristicRate(benchmark::State& st, bool vein) {
+  model::Numerics num;
+  num.dx = 1e-3;
+  solvers::Vessel v(vessel(vein, false), {}, num);
+  for (int i = 0; i <= v.cells(); ++i) v.A[i] *= 1.0 + 0.01 * std::sin(0.01 * i), v.Q[i] = 1e-6;
+  for (auto _ : st) benchmark::DoNotOptimize(v.maxCharacteristicRate());
+  st.counters["ns_per_node"] = benchmark::Counter(double(v.nodes()), benchmark::Counter::kIsIterationInvariantRate |
+                                                                         benchmark::Counter::kInvert);
+}
+static void BM_CharacteristicRateArtery(benchmark::State& st) { characteristicRate(st, false); }
+static void BM_CharacteristicRateVein(benchmark::State& st) { characteristicRate(st, true); }
+BENCHMARK(BM_CharacteristicRateArtery);
+BENCHMARK(BM_CharacteristicRateVein);
+
 static void BM_JunctionSolveBifurcation(benchmark::State& st) {
   // A wave arriving at an arterial bifurcation: 2–3 Newton iterations from the previous areas.
   const auto law = physics::TubeLaw::artery();

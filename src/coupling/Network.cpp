@@ -137,6 +137,7 @@ int Network::advanceVesselLocal(int vi, double dtc, double cfl) {
   const double rate = interiorRate_[vi] > 0.0
                           ? std::max({interiorRate_[vi], v.maxCharacteristicRate(0, 0), v.maxCharacteristicRate(N, N)})
                           : v.maxCharacteristicRate();
+  if (!std::isfinite(rate)) throw nonPhysical(vi);
   const int n = forcedStep_ ? std::max(1, int(std::lround(dtc / *forcedStep_)))
                             : std::max(1, int(std::ceil(dtc * rate / cfl - 1e-12)));
   const double h = dtc / n;
@@ -228,6 +229,7 @@ Network::StepLimit Network::stableStep(double cfl) const {
   StepLimit lim{INFINITY, -1, -1};
   for (std::size_t i = 0; i < vessels_.size(); ++i) {
     const double rate = vessels_[i].maxCharacteristicRate();
+    if (!std::isfinite(rate)) throw nonPhysical(int(i));
     const double dt = cfl / rate;
     if (dt < lim.dt) lim = {dt, static_cast<int>(i), vessels_[i].fastestNode()};
   }
@@ -276,8 +278,8 @@ int Network::gridNodes() const {
 
 void Network::checkPhysical() const {
   // After advanceInterval each vessel task has already scanned its interior; the ends its
-  // couplers set are checked here.
-  std::vector<int> bad = badNode_;
+  // couplers set are checked here. Otherwise every grid, in parallel.
+  auto& bad = badNode_;
   if (checkedByInterval_) {
     for (std::size_t v = 0; v < vessels_.size(); ++v) {
       const auto& ve = vessels_[v];
@@ -285,21 +287,23 @@ void Network::checkPhysical() const {
         if (bad[v] < 0 && (!(ve.A[i] > 0.0) || !std::isfinite(ve.A[i]) || !std::isfinite(ve.Q[i]))) bad[v] = i;
     }
   } else {
-    bad.assign(vessels_.size(), -1);
+    bad.resize(vessels_.size());
     tbb::parallel_for(std::size_t(0), vessels_.size(), [&](std::size_t v) { bad[v] = vessels_[v].firstBadNode(); });
   }
   checkedByInterval_ = false;
-  for (std::size_t k = 0; k < vessels_.size(); ++k) {
-    const auto& v = vessels_[k];
-    const int i = bad[k];
-    if (i < 0) continue;
-    const int j = i > 0 ? i - 1 : (v.nodes() > 1 ? 1 : 0);
-    throw SimulationError(fmt::format(
-        "non-physical state in vessel '{}' ({}) at node {} (x = {:.4g} m), t = {:.6f} s: A = {:.6g} m^2, "
-        "Q = {:.6g} m^3/s (neighbour node {}: A = {:.6g}, Q = {:.6g}). Try a smaller cfl or time step, or check "
-        "the vessel's parameters.",
-        v.id(), v.name(), i, i * v.dx(), t_, v.A[i], v.Q[i], j, v.A[j], v.Q[j]));
-  }
+  for (std::size_t k = 0; k < vessels_.size(); ++k)
+    if (bad[k] >= 0) throw nonPhysical(int(k), bad[k]);
+}
+
+SimulationError Network::nonPhysical(int vessel, int node) const {
+  const auto& v = vessels_[vessel];
+  const int i = node >= 0 ? node : std::max(0, v.firstBadNode());
+  const int j = i > 0 ? i - 1 : (v.nodes() > 1 ? 1 : 0);
+  return SimulationError(fmt::format(
+      "non-physical state in vessel '{}' ({}) at node {} (x = {:.4g} m), t = {:.6f} s: A = {:.6g} m^2, "
+      "Q = {:.6g} m^3/s (neighbour node {}: A = {:.6g}, Q = {:.6g}). Try a smaller cfl or time step, or check "
+      "the vessel's parameters.",
+      v.id(), v.name(), i, i * v.dx(), t_, v.A[i], v.Q[i], j, v.A[j], v.Q[j]));
 }
 
 }  // namespace hemoloop::coupling

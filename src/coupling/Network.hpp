@@ -93,10 +93,14 @@ class Network {
   std::vector<std::vector<int>> solveChunks_;
   int partitionedFor_ = 0;
 
+  /// The error for vessel `vessel`, at `node` or, if −1, its first non-physical node.
+  SimulationError nonPhysical(int vessel, int node = -1) const;
+
   // Local time stepping (advanceInterval).
   void partitionLocal(int workers);
   int advanceVesselLocal(int v, double dtc, double cfl);  ///< returns n_v
-  std::vector<int> substeps_, badNode_;                  ///< [vessel] of the last interval
+  std::vector<int> substeps_;                            ///< [vessel] n_v of the last interval
+  mutable std::vector<int> badNode_;                     ///< [vessel] first non-physical node or −1 (checkPhysical)
   std::vector<double> interiorRate_;                     ///< [vessel] (|u|+c)/Δx over nodes 1 … N−1 after it
   int zeroDSubsteps_ = 0;
   double initialStableStep_ = 0;

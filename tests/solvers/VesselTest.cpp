@@ -186,6 +186,25 @@ TEST(Vessel, NonPhysicalStateIsReportedWithVesselNodeAndTime) {
   }
 }
 
+TEST(Vessel, NonPhysicalStateIsReportedUnderLocalTimeStepping) {
+  // Local time stepping takes each vessel's step from its own Courant sweep, which a NaN makes
+  // NaN: that must stop the run with the same message, not become a step count.
+  auto m = singleVessel(test::artery("weak", 0.1, 0.01, 0.01, 4e5, 1e-3), 0.0045);
+  m.numerics.timeStepping = model::Numerics::TimeStepping::Local;
+  m.boundaries.push_back(test::boundary(BoundarySpec::Kind::Flow, 0, End::Inlet, Waveform::constant(0)));
+  m.boundaries.push_back(test::boundary(BoundarySpec::Kind::Flow, 0, End::Outlet, Waveform::constant(0)));
+  coupling::Network net(m);
+  net.vessels()[0].A[5] = std::nan("");
+  try {
+    net.advanceInterval(m.numerics.couplingDt, m.numerics.cfl);
+    FAIL() << "expected a SimulationError";
+  } catch (const coupling::SimulationError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("'weak'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("node 5"), std::string::npos) << msg;
+  }
+}
+
 TEST(Vessel, PulseInAGentleTaperFollowsGreensLaw) {
   // A short, small pulse in a slowly tapering tube keeps its energy flux P²/Z (WKB, no
   // reflection when the taper is long against the pulse), Z = ρc/A0: the pressure peak scales as

@@ -24,6 +24,18 @@ find_package(Threads REQUIRED)
 add_compile_options(-Wall -Wextra -Wpedantic)
 # sqrt without errno lets the interior loops vectorise; NaN and Inf are checked explicitly.
 add_compile_options(-fno-math-errno)
+# The interior kernels are square roots and divisions over arrays: the CPU's full vector width
+# (AVX2 / AVX-512 where present) makes the whole-body run ~20 % faster than baseline x86-64 SSE2
+# (measured, bench/whole_body.sh). The binary then runs only on CPUs like the one that built it:
+# -DHEMOLOOP_NATIVE=OFF for a portable build. Results change by round-off only (FMA).
+option(HEMOLOOP_NATIVE "Optimise for the building machine's CPU (-march=native)" ON)
+if(HEMOLOOP_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native HEMOLOOP_HAS_MARCH_NATIVE)
+  if(HEMOLOOP_HAS_MARCH_NATIVE)
+    add_compile_options(-march=native)
+  endif()
+endif()
 
 # One library holds every concern; each folder under src/ is one of them (see README).
 file(GLOB_RECURSE HEMOLOOP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)

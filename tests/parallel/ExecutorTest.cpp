@@ -33,12 +33,15 @@ struct MiniIteration {
   std::unique_ptr<std::atomic<int>[]> sampleWrites =
       std::make_unique<std::atomic<int>[]>(kJunctions * kSamples);
 
-  static double slotValue(int i) {
+  // Not inlined: the reference loop and the tasks must run the very same machine code (inlined
+  // into a loop, the compiler may vectorise sin with a vector math routine that rounds
+  // differently, e.g. with -march=native).
+  [[gnu::noinline]] static double slotValue(int i) {
     double s = 0;
     for (int j = 1; j <= 300; ++j) s += std::sin(i * 0.37 + j * 0.011) / j;
     return s;
   }
-  static double sampleValue(int junction, int s) { return std::cos(junction + 0.05 * s); }
+  [[gnu::noinline]] static double sampleValue(int junction, int s) { return std::cos(junction + 0.05 * s); }
 
   void runSamples(int junction, int begin, int end) {
     for (int s = begin; s < end; ++s) {

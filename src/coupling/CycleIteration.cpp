@@ -27,6 +27,17 @@ inline double lerp(const std::vector<double>& x, long long n, double f) {
   return f >= 1.0 ? x[n] : (1.0 - f) * x[n - 1] + f * x[n];
 }
 
+/// An incoming invariant within (n−1, n]: held at sample n−1, sample n at the interval's end. The
+/// monolithic scheme's local time stepping does the same (Network::advanceInterval), so the
+/// fixed point uses only sample values and is its periodic state.
+inline double hold(const std::vector<double>& x, long long n, double f) { return f >= 1.0 ? x[n] : x[n - 1]; }
+
+
+const char* roleName(int kind) {
+  static const char* names[] = {"boundary condition", "junction",        "bed artery outlet",
+                                "bed-fed vein inlet", "heart: aortic root", "heart: vena cava"};
+  return names[kind];
+}
 
 bool totalPressureAt(const model::Model& m, const model::JunctionSpec& j) {
   using JP = model::Numerics::JunctionPressure;
@@ -41,6 +52,10 @@ CycleIteration::CycleIteration(const model::Model& m, IterationOptions opt) : mo
   if (opt_.threads < 1) throw std::invalid_argument("cycle iteration: threads must be >= 1");
   if (opt_.split < 1) throw std::invalid_argument("cycle iteration: split must be >= 1");
   (void)parallel::makeScheduler(opt_.scheduler);  // throws for an unknown name
+  if (opt_.exchange != "characteristic" && opt_.exchange != "primitive")
+    throw std::invalid_argument("cycle iteration: exchange must be 'characteristic' or 'primitive', not '" +
+                                opt_.exchange + "'");
+  characteristic_ = opt_.exchange == "characteristic";
   period_ = *m.run.period;
   dtc_ = m.numerics.couplingDt;
   N_ = std::llround(period_ / dtc_);
@@ -76,6 +91,7 @@ CycleIteration::CycleIteration(const model::Model& m, IterationOptions opt) : mo
     if (it == drainOf.end()) {
       it = drainOf.emplace(m.beds[b].vein, int(drains_.size())).first;
       drains_.emplace_back();
+      drainVein_.push_back(m.beds[b].vein);
       own({m.beds[b].vein, End::Inlet}, {EndKind::BedDrain, it->second, -1});
     }
     drains_[it->second].push_back(int(b));
@@ -111,6 +127,7 @@ CycleIteration::CycleIteration(const model::Model& m, IterationOptions opt) : mo
   vesselSteps_.assign(vessels_.size(), 0);
   initialSeries();
   t0_ = 0.0;
+  volume0_ = volume();
   buildTasks();
 }
 
@@ -121,10 +138,13 @@ void CycleIteration::initialSeries() {
   const auto n = static_cast<std::size_t>(N_ + 1);
   auto sizeSeries = [&](Series& s) {
     s.Wout.assign(vessels_.size(), {}), s.A.assign(vessels_.size(), {}), s.Q.assign(vessels_.size(), {}),
-        s.P.assign(vessels_.size(), {});
+        s.P.assign(vessels_.size(), {}), s.WinEnd.assign(vessels_.size(), {});
     for (std::size_t v = 0; v < vessels_.size(); ++v)
       for (int e = 0; e < 2; ++e)
         s.Wout[v][e].assign(n, 0.0), s.A[v][e].assign(n, 0.0), s.Q[v][e].assign(n, 0.0), s.P[v][e].assign(n, 0.0);
+    for (std::size_t v = 0; v < vessels_.size(); ++v)
+      for (int e = 0; e < 2; ++e)
+        if (characteristic_ && zeroDOwned(roles_[v][e])) s.WinEnd[v][e].assign(n, 0.0);
     s.Win.assign(model_.junctions.size(), {});
     for (std::size_t j = 0; j < model_.junctions.size(); ++j) s.Win[j].assign(model_.junctions[j].ends.size(), std::vector<double>(n, 0.0));
     s.Pal.assign(beds_.size(), std::vector<double>(n, 0.0));
@@ -134,6 +154,7 @@ void CycleIteration::initialSeries() {
   sizeSeries(prev_);
   sizeSeries(cur_);
   lastWout_.assign(vessels_.size(), {0.0, 0.0});
+  zeroDEnd_.assign(vessels_.size(), {});
   for (std::size_t v = 0; v < vessels_.size(); ++v) {
     const auto& vs = vessels_[v];
     for (int e = 0; e < 2; ++e) {
@@ -145,6 +166,8 @@ void CycleIteration::initialSeries() {
       prev_.A[v][e].assign(n, vs.A[i]);
       prev_.Q[v][e].assign(n, vs.Q[i]);
       prev_.P[v][e].assign(n, vs.pressure(i));
+      zeroDEnd_[v][e] = {vs.A[i], vs.Q[i]};
+      if (!prev_.WinEnd[v][e].empty()) prev_.WinEnd[v][e].assign(n, incomingInvariant(int(v), kEnds[e], zeroDEnd_[v][e]));
     }
   }
   for (std::size_t j = 0; j < model_.junctions.size(); ++j)
@@ -164,6 +187,59 @@ void CycleIteration::initialSeries() {
   }
 }
 
+void CycleIteration::startFrom(const Network& net, const CycleRecord& last) {
+  const auto& nv = net.vessels();
+  if (nv.size() != vessels_.size() || net.beds().size() != beds_.size() || (net.heart() != nullptr) != (heart_ != nullptr) ||
+      net.couplers().size() < conds_.size())
+    throw std::invalid_argument("cycle iteration warm start: the run is not of this model");
+  if (every_ != 1 || last.t.size() != std::size_t(N_ + 1) || last.A.size() != vessels_.size())
+    throw std::invalid_argument(fmt::format(
+        "cycle iteration warm start: needs the last cycle sampled every coupling_dt_s ({} samples), got {}", N_ + 1,
+        last.t.size()));
+  for (std::size_t v = 0; v < vessels_.size(); ++v) {
+    if (nv[v].A.size() != vessels_[v].A.size())
+      throw std::invalid_argument("cycle iteration warm start: vessel '" + vessels_[v].id() + "' has another grid");
+    vessels_[v].A = nv[v].A, vessels_[v].Q = nv[v].Q;
+  }
+  // Network's couplers begin with the model's boundaries, in order (Network.cpp).
+  for (std::size_t b = 0; b < conds_.size(); ++b) conds_[b]->setState(net.couplers()[b]->state());
+  for (std::size_t b = 0; b < beds_.size(); ++b) beds_[b].setState(net.beds()[b]->bed().state());
+  if (heart_) heart_->setState(net.heart()->heart().state());
+  for (std::size_t v = 0; v < vessels_.size(); ++v)
+    for (int e = 0; e < 2; ++e) {
+      const End end = kEnds[e];
+      const int site = e == 0 ? 0 : 2;
+      const double s = endSign(end);
+      for (long long n = 0; n <= N_; ++n) {
+        const double A = last.A[v][site][n], Q = last.Q[v][site][n], g = vessels_[v].law().gamma(
+                                                                            A, vessels_[v].endWall(end), vessels_[v].rho(),
+                                                                            vessels_[v].invariantMode());
+        prev_.Wout[v][e][n] = Q / A + s * g;
+        prev_.A[v][e][n] = A, prev_.Q[v][e][n] = Q, prev_.P[v][e][n] = endPressure(int(v), end, A);
+        if (!prev_.WinEnd[v][e].empty()) prev_.WinEnd[v][e][n] = Q / A - s * g;
+      }
+      const int i = vessels_[v].endNode(end);
+      zeroDEnd_[v][e] = {vessels_[v].A[i], vessels_[v].Q[i]};
+      lastWout_[v][e] = prev_.Wout[v][e][N_];
+    }
+  for (std::size_t j = 0; j < model_.junctions.size(); ++j)
+    for (std::size_t e = 0; e < model_.junctions[j].ends.size(); ++e) {
+      const auto& r = model_.junctions[j].ends[e];
+      const int ei = endIndex(r.end);
+      for (long long n = 0; n <= N_; ++n)
+        prev_.Win[j][e][n] = prev_.Wout[r.vessel][ei][n] - 2.0 * endSign(r.end) *
+                                                               vessels_[r.vessel].law().gamma(
+                                                                   prev_.A[r.vessel][ei][n], vessels_[r.vessel].endWall(r.end),
+                                                                   vessels_[r.vessel].rho(), vessels_[r.vessel].invariantMode());
+    }
+  for (std::size_t b = 0; b < beds_.size(); ++b)
+    for (long long n = 0; n <= N_; ++n) prev_.Pal[b][n] = last.bedP[b][0][n], prev_.Qvn[b][n] = last.bedQ[b][2][n];
+  if (heart_)
+    for (long long n = 0; n <= N_; ++n) prev_.Qav[n] = last.valveQ[solvers::Aortic][n], prev_.Pra[n] = last.chamberP[solvers::RA][n];
+  t0_ = net.time();
+  volume0_ = volume();
+}
+
 void CycleIteration::buildTasks() {
   using parallel::Task;
   using parallel::TaskKind;
@@ -174,10 +250,23 @@ void CycleIteration::buildTasks() {
     whole.push_back({model_.vessels[v].id, TaskKind::F, 2e-8 * N * ns * vessels_[v].nodes(), 0, 1,
                      [this, v] { runVessel(int(v), prev_, cur_, rec_); }});
   }
-  for (std::size_t b = 0; b < beds_.size(); ++b)
-    whole.push_back({model_.beds[b].id, TaskKind::C, 2e-7 * N * zeroDSubsteps_, 0, 1,
-                     [this, b] { runBed(int(b), prev_, cur_, rec_); }});
-  if (heart_) whole.push_back({"heart", TaskKind::H, 2e-6 * N * zeroDSubsteps_, 0, 1, [this] { runHeart(prev_, cur_, rec_); }});
+  if (characteristic_) {
+    // One C task per drain group: one bed wherever a vein inlet has a single bed.
+    for (std::size_t d = 0; d < drains_.size(); ++d) {
+      std::string id;
+      for (int b : drains_[d]) id += (id.empty() ? "" : "+") + model_.beds[b].id;
+      whole.push_back({id, TaskKind::C, 4e-7 * N * zeroDSubsteps_ * double(drains_[d].size()), 0, 1,
+                       [this, d] { runDrainGroup(int(d), prev_, cur_, rec_); }});
+    }
+  } else {
+    for (std::size_t b = 0; b < beds_.size(); ++b)
+      whole.push_back({model_.beds[b].id, TaskKind::C, 2e-7 * N * zeroDSubsteps_, 0, 1,
+                       [this, b] { runBed(int(b), prev_, cur_, rec_); }});
+  }
+  if (heart_)
+    whole.push_back({"heart", TaskKind::H, 2e-6 * N * zeroDSubsteps_, 0, 1, [this] {
+                       characteristic_ ? runHeartCharacteristic(prev_, cur_, rec_) : runHeart(prev_, cur_, rec_);
+                     }});
   std::map<std::string, int> junctionIndex;
   for (std::size_t j = 0; j < model_.junctions.size(); ++j) {
     junctionIndex[model_.junctions[j].id] = int(j);
@@ -246,9 +335,15 @@ void CycleIteration::runVessel(int vi, const Series& in, Series& out, CycleRecor
                                             endSign(end));
         try {
           solvers::EndState st{};
+          if (characteristic_ && zeroDOwned(r)) {
+            // The 0D side solved this end from our W_out of k−1 and returned what enters here.
+            st = solvers::solveNonReflectingEnd(rel, hold(in.WinEnd[vi][e], n, f));
+            v.setEnd(end, st.A, st.Q);
+            continue;
+          }
           switch (r.kind) {
             case EndKind::Boundary: st = conds_[r.index]->solve(tb, h, v); break;
-            case EndKind::Junction: st = solvers::solveNonReflectingEnd(rel, lerp(in.Win[r.index][r.slot], n, f)); break;
+            case EndKind::Junction: st = solvers::solveNonReflectingEnd(rel, hold(in.Win[r.index][r.slot], n, f)); break;
             case EndKind::BedArtery:
               st = solvers::solveResistanceEnd(rel, beds_[r.index].inletResistance(), lerp(in.Pal[r.index], n, f), v.A[i]);
               break;
@@ -269,8 +364,8 @@ void CycleIteration::runVessel(int vi, const Series& in, Series& out, CycleRecor
           }
           v.setEnd(end, st.A, st.Q);
         } catch (const std::runtime_error& err) {
-          throw SimulationError(fmt::format("vessel '{}' {}, t = {:.6f} s (cycle iteration {}): {}", v.id(),
-                                            model::endName(end), tb, iteration_ + 1, err.what()));
+          throw SimulationError(fmt::format("vessel '{}' {} ({}), t = {:.6f} s (cycle iteration {}): {}", v.id(),
+                                            model::endName(end), roleName(int(r.kind)), tb, iteration_ + 1, err.what()));
         }
       }
     }
@@ -292,18 +387,14 @@ void CycleIteration::runBed(int b, const Series& in, Series& out, CycleRecord* r
   const auto& spec = model_.beds[b];
   const auto& Qin = in.Q[spec.artery][1];  // artery outlet
   const auto& Pout = in.P[spec.vein][0];   // vein inlet
-  auto record = [&] {
-    if (!rec) return;
-    for (int c = 0; c < 3; ++c) rec->bedP[b][c].push_back(bed.state().P[c]), rec->bedQ[b][c].push_back(bed.flow(bed.state(), c));
-  };
   out.Pal[b][0] = bed.arteriolePressure(), out.Qvn[b][0] = bed.outflow();
-  record();
+  recordBed(b, rec);
   const int m = zeroDSubsteps_;
   const double h = dtc_ / m;
   for (long long n = 1; n <= N_; ++n) {
     for (int s = 0; s < m; ++s) bed.advance(h, lerp(Qin, n, double(s) / m), lerp(Pout, n, double(s + 1) / m));
     out.Pal[b][n] = bed.arteriolePressure(), out.Qvn[b][n] = bed.outflow();
-    if (recordsAt(n)) record();
+    if (recordsAt(n)) recordBed(b, rec);
   }
 }
 
@@ -316,17 +407,8 @@ void CycleIteration::runHeart(const Series& in, Series& out, CycleRecord* rec) {
     for (int k : spec.venaeCavae) q += in.Q[k][1][n];
     return q;
   };
-  auto record = [&] {
-    if (!rec) return;
-    for (int c = 0; c < 4; ++c) {
-      rec->chamberP[c].push_back(h.chamberPressure(c));
-      rec->chamberV[c].push_back(h.chamberVolume(c));
-      rec->valveQ[c].push_back(h.valveFlow(c));
-    }
-    for (std::size_t k = 0; k < h.compartments(); ++k) rec->pulmonaryP[k].push_back(h.compartmentPressure(k));
-  };
   out.Qav[0] = h.aorticFlow(), out.Pra[0] = h.rightAtrialPressure();
-  record();
+  recordHeart(rec);
   const int m = zeroDSubsteps_;
   const double dt = dtc_ / m;
   for (long long n = 1; n <= N_; ++n) {
@@ -337,7 +419,139 @@ void CycleIteration::runHeart(const Series& in, Series& out, CycleRecord* rec) {
       h.advance(tStart + s * dt, dt, lerp(Pao, n, f), (1 - f) * q0 + f * q1);
     }
     out.Qav[n] = h.aorticFlow(), out.Pra[n] = h.rightAtrialPressure();
-    if (recordsAt(n)) record();
+    if (recordsAt(n)) recordHeart(rec);
+  }
+}
+
+void CycleIteration::recordBed(int b, CycleRecord* rec) const {
+  if (!rec) return;
+  const auto& bed = beds_[b];
+  for (int c = 0; c < 3; ++c) rec->bedP[b][c].push_back(bed.state().P[c]), rec->bedQ[b][c].push_back(bed.flow(bed.state(), c));
+}
+
+void CycleIteration::recordHeart(CycleRecord* rec) const {
+  if (!rec) return;
+  const auto& h = *heart_;
+  for (int c = 0; c < 4; ++c) {
+    rec->chamberP[c].push_back(h.chamberPressure(c));
+    rec->chamberV[c].push_back(h.chamberVolume(c));
+    rec->valveQ[c].push_back(h.valveFlow(c));
+  }
+  for (std::size_t k = 0; k < h.compartments(); ++k) rec->pulmonaryP[k].push_back(h.compartmentPressure(k));
+}
+
+solvers::OutgoingRelation CycleIteration::relation(int vi, End e, double W) const {
+  const Vessel& v = vessels_[vi];  // law, wall and ρ only: immutable while the vessel's F task runs
+  return {v.law(), v.endWall(e), v.rho(), v.invariantMode(), W, endSign(e)};
+}
+
+double CycleIteration::incomingInvariant(int vi, End e, const solvers::EndState& st) const {
+  const Vessel& v = vessels_[vi];
+  return st.Q / st.A - endSign(e) * v.law().gamma(st.A, v.endWall(e), v.rho(), v.invariantMode());
+}
+
+double CycleIteration::endPressure(int vi, End e, double A) const {
+  return vessels_[vi].law().pressure(A, vessels_[vi].endWall(e));
+}
+
+void CycleIteration::runDrainGroup(int d, const Series& in, Series& out, CycleRecord* rec) {
+  // Per interval t_{n−1} → t_n, as the monolithic scheme's local time stepping does with
+  // BedCoupler and BedDrainCoupler (Network::advanceInterval): the compartments by RK4 sub-steps
+  // with the artery outlet Q of t_{n−1}; at t_n the artery outlets (P − R_in Q = P_al) and the vein
+  // inlet, implicit with the venule branches over the interval, from the vessels' W_out(t_n) of k−1.
+  const auto& group = drains_[d];
+  const int vein = drainVein_[d];
+  auto fail = [&](const std::string& where, double t, const std::runtime_error& err) {
+    std::string ids;
+    for (int b : group) ids += (ids.empty() ? "'" : ", '") + model_.beds[b].id + "'";
+    return SimulationError(fmt::format("bed(s) {}, {}, t = {:.6f} s (cycle iteration {}): {}", ids, where, t,
+                                       iteration_ + 1, err.what()));
+  };
+  auto store = [&](long long n) {
+    for (int b : group) {
+      const int a = model_.beds[b].artery;
+      out.WinEnd[a][1][n] = incomingInvariant(a, End::Outlet, zeroDEnd_[a][1]);
+      out.Pal[b][n] = beds_[b].arteriolePressure(), out.Qvn[b][n] = beds_[b].outflow();
+      if (recordsAt(n)) recordBed(b, rec);
+    }
+    out.WinEnd[vein][0][n] = incomingInvariant(vein, End::Inlet, zeroDEnd_[vein][0]);
+  };
+  store(0);
+  const int m = zeroDSubsteps_;
+  const double h = dtc_ / m;
+  for (long long n = 1; n <= N_; ++n) {
+    const double t = t0_ + double(n) * dtc_;
+    for (int b : group) {
+      const double qin = zeroDEnd_[model_.beds[b].artery][1].Q;
+      for (int s = 0; s < m; ++s) beds_[b].advanceCompartments(h, qin);
+    }
+    for (int b : group) {
+      const int a = model_.beds[b].artery;
+      auto& st = zeroDEnd_[a][1];
+      try {
+        st = solvers::solveResistanceEnd(relation(a, End::Outlet, in.Wout[a][1][n]), beds_[b].inletResistance(),
+                                         beds_[b].arteriolePressure(), st.A);
+      } catch (const std::runtime_error& err) {
+        throw fail(fmt::format("artery '{}' outlet", vessels_[a].id()), t, err);
+      }
+    }
+    double G = 0, GPs = 0;
+    for (int b : group) {
+      const auto c = beds_[b].venuleCoupling(dtc_);
+      G += c.G, GPs += c.G * c.Ps;
+    }
+    auto& st = zeroDEnd_[vein][0];
+    try {
+      st = solvers::solveResistanceEnd(relation(vein, End::Inlet, in.Wout[vein][0][n]), 1.0 / G, GPs / G, st.A);
+    } catch (const std::runtime_error& err) {
+      throw fail(fmt::format("vein '{}' inlet", vessels_[vein].id()), t, err);
+    }
+    const double P = endPressure(vein, End::Inlet, st.A);
+    for (int b : group) beds_[b].setVenuleOutflowPressure(dtc_, P);
+    store(n);
+  }
+}
+
+void CycleIteration::runHeartCharacteristic(const Series& in, Series& out, CycleRecord* rec) {
+  // Per interval, as HeartCoupler under local time stepping: RK4 sub-steps with the aortic-root P
+  // and the caval ΣQ of t_{n−1} (the ends as this task solved them), then at t_n the aortic root
+  // (Q = Q_av) and every vena cava (P = P_ra) from the vessels' W_out(t_n) of k−1.
+  auto& h = *heart_;
+  const auto& spec = *model_.heart;
+  const int ao = spec.aorta;
+  auto fail = [&](const std::string& where, double t, const std::runtime_error& err) {
+    return SimulationError(
+        fmt::format("heart, {}, t = {:.6f} s (cycle iteration {}): {}", where, t, iteration_ + 1, err.what()));
+  };
+  auto store = [&](long long n) {
+    out.WinEnd[ao][0][n] = incomingInvariant(ao, End::Inlet, zeroDEnd_[ao][0]);
+    for (int k : spec.venaeCavae) out.WinEnd[k][1][n] = incomingInvariant(k, End::Outlet, zeroDEnd_[k][1]);
+    out.Qav[n] = h.aorticFlow(), out.Pra[n] = h.rightAtrialPressure();
+    if (recordsAt(n)) recordHeart(rec);
+  };
+  store(0);
+  const int m = zeroDSubsteps_;
+  const double dt = dtc_ / m;
+  for (long long n = 1; n <= N_; ++n) {
+    const double tStart = t0_ + double(n - 1) * dtc_, t = t0_ + double(n) * dtc_;
+    const double pao = endPressure(ao, End::Inlet, zeroDEnd_[ao][0].A);
+    double qvc = 0;
+    for (int k : spec.venaeCavae) qvc += zeroDEnd_[k][1].Q;
+    for (int s = 0; s < m; ++s) h.advance(tStart + s * dt, dt, pao, qvc);
+    auto& root = zeroDEnd_[ao][0];
+    try {
+      root = solvers::solveFlowEnd(relation(ao, End::Inlet, in.Wout[ao][0][n]), h.aorticFlow(), root.A);
+    } catch (const std::runtime_error& err) {
+      throw fail(fmt::format("aortic root (vessel '{}' inlet)", vessels_[ao].id()), t, err);
+    }
+    for (int k : spec.venaeCavae) {
+      try {
+        zeroDEnd_[k][1] = solvers::solvePressureEnd(relation(k, End::Outlet, in.Wout[k][1][n]), h.rightAtrialPressure());
+      } catch (const std::runtime_error& err) {
+        throw fail(fmt::format("vena cava '{}' outlet", vessels_[k].id()), t, err);
+      }
+    }
+    store(n);
   }
 }
 
@@ -393,11 +607,14 @@ IterationTiming CycleIteration::iterate(CycleRecord* record) {
     };
     for (std::size_t j = 0; j < cur_.Win.size(); ++j)
       for (std::size_t e = 0; e < cur_.Win[j].size(); ++e) blend(cur_.Win[j][e], prev_.Win[j][e]);
+    for (std::size_t v = 0; v < cur_.WinEnd.size(); ++v)
+      for (int e = 0; e < 2; ++e) blend(cur_.WinEnd[v][e], prev_.WinEnd[v][e]);
     for (std::size_t b = 0; b < cur_.Pal.size(); ++b) blend(cur_.Pal[b], prev_.Pal[b]), blend(cur_.Qvn[b], prev_.Qvn[b]);
     blend(cur_.Qav, prev_.Qav);
     blend(cur_.Pra, prev_.Pra);
   }
   std::swap(prev_, cur_);
+  correctVolume(it);
   t0_ += period_;
   ++iteration_;
   it.iteration = iteration_;
@@ -416,6 +633,23 @@ IterationTiming CycleIteration::iterate(CycleRecord* record) {
   it.cVar = parallel::cVar(it.report.busySeconds);
   timings_.push_back(it);
   return it;
+}
+
+void CycleIteration::correctVolume(IterationTiming& it) {
+  it.volume = volume();
+  if (!opt_.volumeCorrection || beds_.empty()) return;
+  // One pressure shift common to every bed compartment: it moves ΔV into the beds' compliances
+  // without changing any branch flow (those depend on pressure differences within a bed).
+  double C = 0;
+  for (const auto& b : beds_)
+    for (const auto& c : b.compartments()) C += c.C;
+  const double dP = (volume0_ - it.volume) / C;
+  for (auto& b : beds_) {
+    auto st = b.state();
+    for (auto& p : st.P) p += dP;
+    b.setState(st);
+  }
+  it.volumeShift = dP;
 }
 
 double CycleIteration::volume() const {

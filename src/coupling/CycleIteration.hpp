@@ -1,28 +1,55 @@
 #pragma once
 // Cycle iteration (DESIGN.md §7, paper eq. 25): waveform relaxation of the closed loop over whole
 // cardiac cycles. Iteration k computes one cycle [0, τ] of every subsystem from the others' time
-// series of iteration k−1, sampled every Δt_c:
+// series of iteration k−1, sampled every Δt_c. Within an interval (t_{n−1}, t_n] the subsystems
+// couple as the monolithic scheme's local time stepping does (Network::advanceInterval): an
+// incoming invariant is held at its t_{n−1} value and switches to that of t_n at t_n; ends are
+// solved at the samples.
 //
 //   F  one task per vessel: the vessel alone over the cycle with its own stable step (sub-steps
-//      within Δt_c). Its ends are driven by k−1 data: a junction end by the incoming Riemann
-//      invariant W_in(t) that R produced (imposed with the vessel's own outgoing invariant, as a
-//      non-reflecting end with W_in(t)); a bed artery outlet by P_al(t) behind R_in; a bed-fed
-//      vein inlet by Σ Q_vn(t); the aortic root by Q_av(t); a caval outlet by P_ra(t). Ends closed
-//      by a boundary condition of their own (flow, pressure, Windkessel) are part of the task.
+//      within Δt_c). Every end it does not close itself is a non-reflecting end driven by the
+//      incoming Riemann invariant W_in = u − sΓ(A) of k−1 that the task owning the other side
+//      produced (R, C or H), imposed with the vessel's own outgoing invariant. Ends closed by a
+//      boundary condition of their own (flow, pressure, Windkessel) are part of the task.
 //      Records W_out(t) and the end states every Δt_c.
-//   C  one task per bed: RlcBed over the cycle from its artery's outlet Q(t) and its vein's inlet
-//      P(t) of k−1; records P_al(t) and Q_vn(t).
-//   H  the heart over the cycle from the aortic-root P(t) and the caval Q(t) of k−1; records
-//      Q_av(t) and P_ra(t).
-//   R  one task per junction: JunctionSolver at every sample from the adjacent ends' W_out(t) of
-//      k−1 (Newton started from those ends' areas of k−1, never from a neighbouring sample, so a
-//      sample's result does not depend on how the interval is split); records every end's
-//      incoming invariant W_in = u − sΓ(A).
+//   C  one task per drain group: the beds that drain into one vein inlet (one bed for most veins),
+//      solved together because the vein's inlet couples their venule branches. Per interval, as
+//      BedCoupler and BedDrainCoupler: the compartments by RK4 with the artery outlet's Q of
+//      t_{n−1}; at t_n, from the vessels' W_out(t_n) of k−1, the artery outlets
+//      (P(A) − R_in Q = P_al) and the vein inlet (Σ G_b (Ps_b − P) = Q, implicit with the venule
+//      branches). The task holds those end states itself and records their W_in.
+//   H  the heart, as HeartCoupler: advanced with the aortic-root P and the caval ΣQ of t_{n−1}
+//      (the ends it solved), then at t_n the aortic root (Q = Q_av) and each vena cava (P = P_ra)
+//      from W_out(t_n) of k−1. Records their W_in.
+//   R  one task per junction: JunctionSolver at every sample from the adjacent ends' W_out of k−1
+//      (Newton started from those ends' areas of k−1, never from a neighbouring sample, so a
+//      sample's result does not depend on how the interval is split); records every end's W_in.
+//
+// So every interface exchanges characteristics: each side imposes what enters it and returns
+// what leaves, an impedance-matched (transparent) exchange. Only sample values enter, so at the
+// fixed point both sides hold the same end state at every sample, and the fixed point is the
+// monolithic periodic state under local time stepping (measured on the whole body: started from
+// it, one iteration reproduces it to J = 2e-4). The primitive exchange the paper's wording
+// suggests (exchange = "primitive": H from the aortic P and caval Q of k−1, beds from the artery's
+// Q and the vein's P of k−1, vessels driven by Q_av, P_ra, P_al, Q_vn, interpolated linearly) is
+// kept for comparison: its lag loops have gains like Z_c/R_valve ≫ 1; it diverges on the whole
+// body. Convergence: information crosses one subsystem per iteration, so a lap heart → beds →
+// heart takes ~40 iterations, and the whole body needs ~80 iterations to J < 0.05 and ~170 to
+// agree with the monolithic state within 2 %.
 //
 // Every task reads only iteration k−1's series and writes only its own outputs (double
-// buffered), so results are bit-identical for every scheduler, split and thread count. The state
-// at the end of iteration k (grids, Windkessels, beds, heart) starts iteration k+1. The k = 0
-// series is the model's initial state held constant.
+// buffered) and its own state (a 0D task's solved end states included), so results are
+// bit-identical for every scheduler, split and thread count. The state at the end of iteration k
+// (grids, Windkessels, beds, heart) starts iteration k+1. The k = 0 series is the model's initial
+// state held constant.
+//
+// Blood volume: within an iteration the two sides of an interface compute their own flux, so the
+// loop's volume is not conserved (whole body: −31 ml in the first iteration, −47 ml net after
+// 150); the closed loop's periodic states form a family by volume, and the drift selects another
+// member than the monolithic run's (mean aortic P 2.9 % low). With volumeCorrection, after every
+// iteration the start volume is restored by one uniform pressure shift δP = ΔV / ΣC over all bed
+// compartments (a shift common to a bed's three compartments leaves its branch flows unchanged).
+// At a fixed point the state is periodic, so ΔV = 0 and the shift vanishes.
 //
 // J_k (eq. 26) over CycleRecord::convergenceSignals, as in the monolithic scheme, so both report
 // the same Simulation::PeriodicReport.
@@ -38,6 +65,7 @@
 #include "parallel/Executor.hpp"
 #include "parallel/Task.hpp"
 #include "solvers/BoundaryConditions.hpp"
+#include "solvers/EndSolver.hpp"
 #include "solvers/Heart.hpp"
 #include "solvers/RlcBed.hpp"
 #include "solvers/Vessel.hpp"
@@ -51,6 +79,11 @@ struct IterationOptions {
   /// Under-relaxation of what the subsystems exchange (junction invariants, bed and heart series):
   /// next input = ω·new + (1 − ω)·previous. 1 is eq. 25 as written; the fixed point is the same.
   double relaxation = 1.0;
+  /// What the 1D–0D interfaces exchange: "characteristic" (Riemann invariants, as the junctions)
+  /// or "primitive" (P and Q in Dirichlet–Neumann fashion; diverges on the whole body).
+  std::string exchange = "characteristic";
+  /// Restore the start volume after every iteration (a uniform bed pressure shift; see above).
+  bool volumeCorrection = true;
 };
 
 /// Timing of one iteration's task set.
@@ -61,6 +94,8 @@ struct IterationTiming {
   double speedup = 1, efficiency = 1;  ///< taskSeconds / makespan, / p
   double cLoss = 0, cVar = 0;          ///< percent, from the per-worker busy times
   std::array<double, 4> kindSeconds{};  ///< Σ task times per kind F, C, H, R
+  double volume = 0;       ///< blood volume after the iteration's tasks, before any correction [m³]
+  double volumeShift = 0;  ///< the correction's bed pressure shift δP [Pa] (0 without correction)
   parallel::ExecutionReport report;
 };
 
@@ -77,12 +112,23 @@ class CycleIteration {
   /// One iteration; fills `record` (may be null) with the cycle it computed.
   IterationTiming iterate(CycleRecord* record);
 
+  /// Warm start: the next iteration starts from a monolithic run's state (grids, boundary
+  /// conditions, beds, heart, time) with the k − 1 series taken from `lastCycle`, the cycle that
+  /// ended in that state (sampled every Δt_c: needs run.output_interval_s = coupling_dt_s). The
+  /// end states recorded there give both invariants of every end (u ± sΓ(A)). From a periodic
+  /// state of the monolithic scheme this makes the iteration start at its own fixed point, which
+  /// is how a test checks that the two periodic states coincide. The volume the correction keeps
+  /// becomes that state's. Throws std::invalid_argument when the run does not match the model.
+  void startFrom(const Network& net, const CycleRecord& lastCycle);
+
   /// The task set of an iteration (after splitting), with the expected times the schedulers see.
   const std::vector<parallel::Task>& tasks() const { return tasks_; }
   const std::vector<IterationTiming>& timings() const { return timings_; }
   const std::vector<solvers::Vessel>& vessels() const { return vessels_; }
   /// Blood volume: vessels, Windkessels, beds, heart [m³].
   double volume() const;
+  /// The volume the correction restores: that of the initial state [m³].
+  double targetVolume() const { return volume0_; }
   int iterations() const { return iteration_; }
   double period() const { return period_; }
   const IterationOptions& options() const { return opt_; }
@@ -98,14 +144,32 @@ class CycleIteration {
   struct Series {
     std::vector<std::array<std::vector<double>, 2>> Wout, A, Q, P;  ///< [vessel][inlet, outlet]
     std::vector<std::vector<std::vector<double>>> Win;               ///< [junction][end]
-    std::vector<std::vector<double>> Pal, Qvn;                       ///< [bed]
-    std::vector<double> Qav, Pra;
+    /// [vessel][inlet, outlet]: W_in that a 0D task solved at its end (characteristic exchange;
+    /// empty at ends that no 0D task owns).
+    std::vector<std::array<std::vector<double>, 2>> WinEnd;
+    std::vector<std::vector<double>> Pal, Qvn;  ///< [bed] (the primitive exchange)
+    std::vector<double> Qav, Pra;               ///< (the primitive exchange)
   };
 
   void initialSeries();
   void runVessel(int v, const Series& in, Series& out, CycleRecord* rec);
   void runBed(int b, const Series& in, Series& out, CycleRecord* rec);
   void runHeart(const Series& in, Series& out, CycleRecord* rec);
+  void runDrainGroup(int d, const Series& in, Series& out, CycleRecord* rec);
+  void runHeartCharacteristic(const Series& in, Series& out, CycleRecord* rec);
+  void recordBed(int b, CycleRecord* rec) const;
+  void recordHeart(CycleRecord* rec) const;
+  /// The vessel end's outgoing relation with outgoing invariant W (reads only immutable data).
+  solvers::OutgoingRelation relation(int v, model::End e, double W) const;
+  /// u − sΓ(A) of end state st at vessel v's end e.
+  double incomingInvariant(int v, model::End e, const solvers::EndState& st) const;
+  double endPressure(int v, model::End e, double A) const;
+  bool zeroDOwned(const EndRole& r) const {
+    return r.kind == EndKind::BedArtery || r.kind == EndKind::BedDrain || r.kind == EndKind::HeartAorta ||
+           r.kind == EndKind::HeartCava;
+  }
+  void correctVolume(IterationTiming& it);
+
   void runJunction(int j, int n0, int n1, const Series& in, Series& out);
   void buildTasks();
   bool recordsAt(long long n) const { return n % every_ == 0; }
@@ -125,6 +189,12 @@ class CycleIteration {
   std::vector<solvers::RlcBed> beds_;
   std::vector<std::vector<int>> drains_;  ///< [drain] beds feeding one vein inlet
   std::vector<double> drainResistance_;   ///< [drain] their venule resistances in parallel
+  std::vector<int> drainVein_;            ///< [drain] the vein whose inlet they feed
+  /// [vessel][inlet, outlet]: the end state the owning 0D task last solved (characteristic
+  /// exchange); carried from one iteration to the next like the 0D states themselves.
+  std::vector<std::array<solvers::EndState, 2>> zeroDEnd_;
+  bool characteristic_ = true;
+  double volume0_ = 0;
   std::unique_ptr<solvers::Heart> heart_;
   std::vector<std::vector<int>> vesselProbes_;
   std::vector<double> vesselMinStep_, vesselMaxStep_;  ///< [vessel], of the last iteration

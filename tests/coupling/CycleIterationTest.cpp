@@ -2,9 +2,12 @@
 // independence of scheduler, interval splitting and thread count.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <fmt/format.h>
 #include <iostream>
 
+#include "analysis/CycleChange.hpp"
 #include "cli/Summary.hpp"
 #include "coupling/CycleIteration.hpp"
 #include "coupling/Simulation.hpp"
@@ -72,6 +75,33 @@ TEST(CycleIteration, BitIdenticalForEverySchedulerSplitAndThreadCount) {
   }
 }
 
+// The same on the whole body, where the bed (drain group) and heart tasks solve their vessel ends
+// themselves: they too read only k−1 series and keep their end states to themselves.
+TEST(CycleIteration, WholeBodyBitIdenticalForEverySchedulerSplitAndThreadCount) {
+  const auto m = model::loadModelFile(HEMOLOOP_SOURCE_DIR "/models/whole_body.json");
+  auto runWith = [&](coupling::IterationOptions o) {
+    coupling::CycleIteration it(m, o);
+    return it.runPeriodic(3, 0.0);
+  };
+  const auto ref = runWith({"sjf", 1, 1});
+  for (const auto& o : std::vector<coupling::IterationOptions>{{"steal", 2, 4}, {"lpt", 2, 16}}) {
+    const auto r = runWith(o);
+    const std::string what = o.scheduler + " p=" + std::to_string(o.threads) + " split=" + std::to_string(o.split);
+    EXPECT_EQ(r.J, ref.J) << what;
+    EXPECT_EQ(r.run.volumeEnd, ref.run.volumeEnd) << what;
+    for (std::size_t v = 0; v < m.vessels.size(); ++v)
+      for (int s = 0; s < 3; ++s) {
+        EXPECT_EQ(r.last.P[v][s], ref.last.P[v][s]) << what << " vessel " << m.vessels[v].id;
+        EXPECT_EQ(r.last.Q[v][s], ref.last.Q[v][s]) << what << " vessel " << m.vessels[v].id;
+      }
+    for (std::size_t b = 0; b < m.beds.size(); ++b) EXPECT_EQ(r.last.bedP[b], ref.last.bedP[b]) << what << " bed " << m.beds[b].id;
+    for (int c = 0; c < 4; ++c) {
+      EXPECT_EQ(r.last.chamberP[c], ref.last.chamberP[c]) << what;
+      EXPECT_EQ(r.last.chamberV[c], ref.last.chamberV[c]) << what;
+    }
+  }
+}
+
 // Splitting cuts each R task into k parts over k sub-intervals of the samples; the executor then
 // sees the parts as tasks of their own.
 TEST(CycleIteration, SplitCutsJunctionTasks) {
@@ -84,23 +114,115 @@ TEST(CycleIteration, SplitCutsJunctionTasks) {
   EXPECT_GT(t.makespan, 0.0);
 }
 
-// The whole-body comparison of the brief (both couplings reach the same periodic state). It does
-// NOT pass: the iteration diverges on the whole-body model (measured J_2 … J_9 = 0.35, 0.28,
-// 0.58, 0.38, 0.76, 0.51, 1.18, 0.64, then NaN in the inferior vena cava in iteration 10), so it
-// is disabled rather than loosened. Run it with --gtest_also_run_disabled_tests.
-TEST(CycleIteration, DISABLED_WholeBodyReachesMonolithicPeriodicState) {
-  const auto m = model::loadModelFile(HEMOLOOP_SOURCE_DIR "/models/whole_body.json");
-  coupling::CycleIteration it(m, {"lpt", 2, 1});
-  const auto ri = it.runPeriodic(60, 0.05);
-  ASSERT_TRUE(ri.converged);
-  coupling::Simulation sim(m);
-  const auto rm = sim.runPeriodic(1.0, 40, 0.05);
-  for (std::size_t v = 0; v < m.vessels.size(); ++v)
-    EXPECT_NEAR(cli::cycleMean(ri.last.Q[v][1]), cli::cycleMean(rm.last.Q[v][1]),
-                0.02 * std::abs(cli::cycleMean(rm.last.Q[v][1])));
-  EXPECT_LT(rmsRelative(ri.last.P[m.heart->aorta][0], rm.last.P[m.heart->aorta][0]), 0.02);
-  for (int c = 0; c < 4; ++c) {
-    EXPECT_LT(rmsRelative(ri.last.chamberP[c], rm.last.chamberP[c]), 0.02);
-    EXPECT_LT(rmsRelative(ri.last.chamberV[c], rm.last.chamberV[c]), 0.02);
+namespace {
+
+/// The brief's agreement criteria between two periodic cycles of the whole body, each below 2 %:
+/// - every vessel's mean (midpoint) flow, relative to max(|mean Q|, 1e-3 × the largest |mean Q|):
+///   the floor (0.08 ml/s against 80 ml/s at the aortic root) keeps vessels that carry almost no
+///   net flow (the communicating arteries) from turning round-off into percent;
+/// - the aortic-root pressure waveform, RMS relative to its pulse pressure (max − min, about
+///   55 mmHg), which is stricter than relative to its mean (about 94 mmHg);
+/// - LV and RV pressure and volume (the P–V loops), RMS relative to each one's swing over the
+///   cycle (pressure: systolic − diastolic; volume: the stroke volume).
+struct Agreement {
+  double meanQ = 0, aorticP = 0, chamber = 0;
+  std::string meanQVessel;
+};
+
+Agreement agreement(const model::Model& m, const coupling::CycleRecord& a, const coupling::CycleRecord& ref) {
+  Agreement g;
+  double top = 0;
+  for (const auto& q : ref.Q) top = std::max(top, std::abs(cli::cycleMean(q[1])));
+  for (std::size_t v = 0; v < m.vessels.size(); ++v) {
+    const double qr = cli::cycleMean(ref.Q[v][1]);
+    const double e = std::abs(cli::cycleMean(a.Q[v][1]) - qr) / std::max(std::abs(qr), 1e-3 * top);
+    if (e > g.meanQ) g.meanQ = e, g.meanQVessel = m.vessels[v].id + " (" + m.vessels[v].name + ")";
   }
+  auto rmsOfSwing = [](const std::vector<double>& x, const std::vector<double>& r) {
+    double e = 0;
+    for (std::size_t k = 0; k < r.size(); ++k) e += (x[k] - r[k]) * (x[k] - r[k]);
+    const auto [lo, hi] = std::minmax_element(r.begin(), r.end());
+    return std::sqrt(e / double(r.size())) / (*hi - *lo);
+  };
+  g.aorticP = rmsOfSwing(a.P[m.heart->aorta][0], ref.P[m.heart->aorta][0]);
+  for (int c : {solvers::LV, solvers::RV})
+    g.chamber = std::max({g.chamber, rmsOfSwing(a.chamberP[c], ref.chamberP[c]), rmsOfSwing(a.chamberV[c], ref.chamberV[c])});
+  return g;
+}
+
+void expectAgreement(const model::Model& m, const coupling::CycleRecord& a, const coupling::CycleRecord& ref, double bound) {
+  const auto g = agreement(m, a, ref);
+  std::cout << fmt::format("[agreement] worst mean Q {:.3f} % (vessel {}), aortic-root P RMS {:.3f} % of pulse, "
+                           "LV/RV P-V RMS {:.3f} % of swing\n",
+                           100 * g.meanQ, g.meanQVessel, 100 * g.aorticP, 100 * g.chamber);
+  EXPECT_LT(g.meanQ, bound) << "vessel " << g.meanQVessel;
+  EXPECT_LT(g.aorticP, bound);
+  EXPECT_LT(g.chamber, bound);
+}
+
+}  // namespace
+
+// The whole body's monolithic periodic state is the iteration's fixed point: started from it
+// (CycleIteration::startFrom: the monolithic state and its last cycle as the k − 1 series), the
+// iteration reproduces that cycle. The characteristic exchange solves every 1D–0D end with the
+// monolithic couplers' relations in the monolithic order (local time stepping, the model's), so
+// what is left is the monolithic run's own distance from periodicity (J < 1e-3) and solver
+// tolerances: measured 0.02 % J, 0.007 % worst mean flow after one iteration. Cheap (~10 s):
+// it catches any change that moves the fixed point without the long run below.
+TEST(CycleIteration, WholeBodyMonolithicPeriodicStateIsTheFixedPoint) {
+  const auto m = model::loadModelFile(HEMOLOOP_SOURCE_DIR "/models/whole_body.json");
+  coupling::Simulation sim(m);
+  const auto rm = sim.runPeriodic(*m.run.period, 40, 1e-3);
+  ASSERT_TRUE(rm.converged);
+  coupling::CycleIteration it(m, {"lpt", 2, 1});
+  it.startFrom(sim.network(), rm.last);
+  coupling::CycleRecord rec;
+  for (int k = 0; k < 2; ++k) it.iterate(&rec);
+  const double J = analysis::cycleChange(rm.last.convergenceSignals(), rec.convergenceSignals());
+  std::cout << "[fixed point] monolithic " << rm.cycles << " cycles (J " << rm.J.back() << "), iteration 2 vs it: J "
+            << J << ", volume shift " << it.timings().back().volumeShift << " Pa\n";
+  EXPECT_LT(J, 5e-3);
+  expectAgreement(m, rec, rm.last, 0.005);
+}
+
+// The brief's comparison from the default start (rest, 0D reference pressures): both couplings
+// reach the same periodic state on the whole body. The iteration needs many iterations: each one
+// moves information across one subsystem (vessel, junction, bed), so one lap heart → beds →
+// heart takes ~40 of them, and the mean arterial pressure settles only after several laps
+// (time constant ~100 iterations; eq. 26's J < 0.05 is reached after ~80, when mean flows are
+// still ~5 % off). So the iteration runs a fixed 220 iterations (measured: worst mean Q 0.6 %,
+// aortic P 0.9 % of pulse, P–V 0.3 %), against the monolithic run to J < 1e-3.
+// Δx = 2 mm instead of the model's 1 mm (vessels keep ≥ 10 cells) makes an iteration ~3× cheaper
+// (~0.25 s on 2 threads; ~60 s in all, its own ctest entry); the convergence history does not
+// depend on it (measured: the same error per iteration to 3 digits).
+TEST(CycleIteration, WholeBodyReachesMonolithicPeriodicState) {
+  auto m = model::loadModelFile(HEMOLOOP_SOURCE_DIR "/models/whole_body.json");
+  m.numerics.dx = 2e-3;
+  coupling::Simulation sim(m);
+  const auto rm = sim.runPeriodic(*m.run.period, 40, 1e-3);
+  ASSERT_TRUE(rm.converged);
+  coupling::CycleIteration it(m, {"lpt", 2, 1});
+  const auto ri = it.runPeriodic(220, 0.0);  // tol 0: all 220
+  const auto first = std::find_if(ri.J.begin(), ri.J.end(), [](double j) { return j < 0.05; });
+  ASSERT_NE(first, ri.J.end()) << "J never below 0.05";
+  std::cout << "[iteration] J < 0.05 first at iteration " << (first - ri.J.begin()) + 2 << ", J_220 = " << ri.J.back()
+            << ", " << ri.run.wallSeconds << " s; monolithic " << rm.cycles << " cycles\n";
+  EXPECT_LT(ri.J.back(), 0.02);
+  // The correction keeps the blood volume of the start (without it: −47 ml after 150 iterations).
+  EXPECT_NEAR(ri.run.volumeEnd, ri.run.volumeStart, 1e-9 * ri.run.volumeStart);
+  expectAgreement(m, ri.last, rm.last, 0.02);
+}
+
+// The primitive exchange (P and Q in Dirichlet–Neumann fashion, eq. 25 as DESIGN.md words it)
+// diverges on the whole body: the aortic valve answers an aortic pressure change with
+// dQ_av/dP ≈ −1/R_valve, the aorta a flow change with dP/dQ ≈ Z_c, and their lagged loop gain
+// Z_c/R_valve ≫ 1. Measured: J 0.35, 0.28, 0.58, 0.38, 0.75, 0.51, 1.18, 0.64, then NaN in
+// iteration 10. Kept (IterationOptions::exchange) so that this stays demonstrable.
+TEST(CycleIteration, WholeBodyPrimitiveExchangeDiverges) {
+  const auto m = model::loadModelFile(HEMOLOOP_SOURCE_DIR "/models/whole_body.json");
+  coupling::IterationOptions o{"lpt", 2, 1};
+  o.exchange = "primitive";
+  o.volumeCorrection = false;
+  coupling::CycleIteration it(m, o);
+  EXPECT_THROW(it.runPeriodic(14, 0.0), coupling::SimulationError);
 }

@@ -128,7 +128,8 @@ int runCommand(const RunOptions& optIn) {
       return 1;
     }
     try {
-      iteration.emplace(m, coupling::IterationOptions{opt.scheduler, threads, opt.split, opt.relaxation});
+      iteration.emplace(m, coupling::IterationOptions{opt.scheduler, threads, opt.split, opt.relaxation, opt.exchange,
+                                                      opt.volumeCorrection});
     } catch (const std::invalid_argument& e) {
       std::cerr << "error: " << e.what() << "\n";
       return 1;
@@ -150,10 +151,15 @@ int runCommand(const RunOptions& optIn) {
     const bool periodic = m.run.period.has_value() && !opt.duration;  // --duration: a fixed-length run
     try {
       if (periodic) {
-        const int maxCycles = m.run.cycles.value_or(30);
+        // The iteration passes information one subsystem per iteration, so it needs many more
+        // iterations than the time march needs cycles (whole body: ~80 to J < 0.05): without
+        // --cycles it may take up to kIterationLimit.
+        constexpr int kIterationLimit = 300;
+        const int maxCycles = iteration && !opt.cycles ? std::max(m.run.cycles.value_or(30), kIterationLimit)
+                                                       : m.run.cycles.value_or(30);
         if (!opt.quiet)
-          std::cerr << fmt::format("  periodic run: period {:g} s, at most {} cycles, stop at J < {:g}\n", *m.run.period,
-                                   maxCycles, m.run.tolerance);
+          std::cerr << fmt::format("  periodic run: period {:g} s, at most {} {}, stop at J < {:g}\n", *m.run.period,
+                                   maxCycles, iteration ? "iterations" : "cycles", m.run.tolerance);
         double wallSoFar = 0;
         // What a resumed run needs to be the same run; the state itself goes to checkpoint.bin.
         const json checkpointInfo = {{"model_file", fs::absolute(file).string()}, {"dx", m.numerics.dx},
@@ -165,8 +171,14 @@ int runCommand(const RunOptions& optIn) {
           wallSoFar += c.wallSeconds;
           if (opt.quiet) return;
           const double left = (maxCycles - c.cycle) * wallSoFar / c.cycle;
-          std::cerr << fmt::format("  cycle {:3d}  J = {:<10}  {:.2f} s  (at most {:.0f} s left)\n", c.cycle,
-                                   std::isnan(c.J) ? std::string("-") : fmt::format("{:.3e}", c.J), c.wallSeconds, left);
+          // The iteration does not conserve volume by itself: show its drift and the correction.
+          const std::string vol =
+              iteration ? fmt::format("  V = {:.2f} ml (dP = {:+.3g} Pa)", iteration->timings().back().volume * 1e6,
+                                      iteration->timings().back().volumeShift)
+                        : std::string();
+          std::cerr << fmt::format("  cycle {:3d}  J = {:<10}  {:.2f} s  (at most {:.0f} s left){}\n", c.cycle,
+                                   std::isnan(c.J) ? std::string("-") : fmt::format("{:.3e}", c.J), c.wallSeconds, left,
+                                   vol);
         };
         try {
           if (iteration) {

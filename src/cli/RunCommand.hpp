@@ -21,6 +21,8 @@ struct RunOptions {
   std::string coupling = "monolithic";
   std::string scheduler = "sjf";
   int split = 1;
+  std::string exchange = "characteristic";  ///< --coupling iteration: 1D–0D exchange (see CycleIteration.hpp)
+  bool volumeCorrection = true;             ///< --coupling iteration: restore the start volume each iteration
 };
 
 /// Exit codes: 0 done, 1 bad model, 3 the run failed (non-physical state), 4 output failed,

@@ -38,7 +38,8 @@ static int mainImpl(int argc, char** argv) {
       ->check(CLI::Range(1e-6, 1.0));
   run->add_option("--duration", ro.duration, "Run for this simulated time [s] instead of cycles to convergence (fixed-length run).")
       ->check(CLI::PositiveNumber);
-  run->add_option("--cycles", ro.cycles, "Periodic run: at most this many cycles (overrides the model's run.cycles).")
+  run->add_option("--cycles", ro.cycles, "Periodic run: at most this many cycles (overrides the model's run.cycles; --coupling\n"
+                  "iteration: iterations, default max(run.cycles, 300)).")
       ->check(CLI::PositiveNumber);
   run->add_flag("-q,--quiet", ro.quiet, "No progress line on stderr.");
   run->add_option("--checkpoint-every", ro.checkpointEvery,
@@ -61,6 +62,13 @@ static int mainImpl(int argc, char** argv) {
       ->check(CLI::Range(0.01, 1.0))->capture_default_str();
   run->add_option("--split", ro.split, "--coupling iteration: cut each junction (R) task into this many sub-intervals.")
       ->check(CLI::PositiveNumber)->capture_default_str();
+  run->add_option("--exchange", ro.exchange,
+                  "--coupling iteration: what the 1D-0D interfaces exchange: characteristic (Riemann invariants, as the\n"
+                  "junctions) or primitive (P and Q, Dirichlet-Neumann; diverges on the whole-body model).")
+      ->check(CLI::IsMember({"characteristic", "primitive"}))->capture_default_str();
+  run->add_flag("!--no-volume-correction", ro.volumeCorrection,
+                "--coupling iteration: do not restore the start blood volume after each iteration (a uniform bed\n"
+                "pressure shift; it vanishes at the periodic state).");
 
   hemoloop::cli::ScalingOptions so;
   auto* scl = app.add_subcommand("scaling",

@@ -81,6 +81,7 @@ int runCommand(const RunOptions& optIn) {
     opt.model = info.value("model_file", "");
     if (info.contains("dx")) opt.dx = info["dx"].get<double>();
     if (info.contains("cfl")) opt.cfl = info["cfl"].get<double>();
+    if (info.contains("time_stepping")) opt.timeStepping = info["time_stepping"].get<std::string>();
     if (info.contains("tolerance")) opt.tolerance = info["tolerance"].get<double>();
     if (info.contains("cycles")) opt.cycles = info["cycles"].get<int>();
     opt.checkpointEvery = info.value("checkpoint_every", opt.checkpointEvery);
@@ -91,10 +92,15 @@ int runCommand(const RunOptions& optIn) {
   std::signal(SIGTERM, onStopSignal);
   const std::string file = opt.model.empty() ? defaultModelPath() : opt.model;
   model::Model m;
+  const char* stepping = "global";
   try {
     m = model::loadModelFile(file);
     if (opt.dx) m.numerics.dx = *opt.dx;
     if (opt.cfl) m.numerics.cfl = *opt.cfl;
+    if (!opt.timeStepping.empty())
+      m.numerics.timeStepping =
+          opt.timeStepping == "local" ? model::Numerics::TimeStepping::Local : model::Numerics::TimeStepping::Global;
+    if (m.numerics.timeStepping == model::Numerics::TimeStepping::Local) stepping = "local";
     if (opt.duration) m.run.duration = *opt.duration;
     if (opt.tolerance) m.run.tolerance = *opt.tolerance;
     if (opt.cycles) m.run.cycles = *opt.cycles;
@@ -163,7 +169,8 @@ int runCommand(const RunOptions& optIn) {
         double wallSoFar = 0;
         // What a resumed run needs to be the same run; the state itself goes to checkpoint.bin.
         const json checkpointInfo = {{"model_file", fs::absolute(file).string()}, {"dx", m.numerics.dx},
-                                     {"cfl", m.numerics.cfl}, {"tolerance", m.run.tolerance}, {"cycles", maxCycles},
+                                     {"cfl", m.numerics.cfl}, {"time_stepping", stepping},
+                                     {"tolerance", m.run.tolerance}, {"cycles", maxCycles},
                                      {"checkpoint_every", opt.checkpointEvery}};
         std::optional<coupling::Simulation::PeriodicState> lastBoundary;
         coupling::Simulation::PeriodicReport pr;
@@ -233,6 +240,8 @@ int runCommand(const RunOptions& optIn) {
     summary["simulated_seconds"] = sim->network().time();
     summary["grid_nodes"] = sim->network().gridNodes();
     summary["time_steps"] = rep.steps;
+    summary["time_stepping"] = stepping;
+    summary["node_updates"] = rep.nodeUpdates;
     summary["time_step_s"] = rep.maxStep;
     summary["time_step_range_s"] = {{"min", rep.minStep}, {"max", rep.maxStep}};
     summary["coupling_dt_s"] = m.numerics.couplingDt;

@@ -11,6 +11,7 @@ struct RunOptions {
   std::string out = "out";
   int threads = 0;  ///< 0 = all cores
   std::optional<double> dx, cfl, duration, tolerance;
+  std::string timeStepping;  ///< "global" or "local" overrides numerics.time_stepping; empty = the model's
   std::optional<int> cycles;
   bool quiet = false;
   int checkpointEvery = 1;  ///< periodic runs: checkpoint every N cycles into DIR (0: never)

@@ -36,6 +36,11 @@ static int mainImpl(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   run->add_option("--cfl", ro.cfl, "Override the Courant number of the automatic step (0 < cfl <= 1).")
       ->check(CLI::Range(1e-6, 1.0));
+  run->add_option("--time-stepping", ro.timeStepping,
+                  "Override numerics.time_stepping: global (every vessel the network's smallest stable step, coupled "
+                  "every step) or local (each vessel its own stable step, coupled every coupling_dt_s; faster, first "
+                  "order in coupling_dt_s at the couplings).")
+      ->check(CLI::IsMember({"global", "local"}));
   run->add_option("--duration", ro.duration, "Run for this simulated time [s] instead of cycles to convergence (fixed-length run).")
       ->check(CLI::PositiveNumber);
   run->add_option("--cycles", ro.cycles, "Periodic run: at most this many cycles (overrides the model's run.cycles; --coupling\n"

@@ -128,13 +128,18 @@ TEST(BadInput, MissingModelFileIsAUsageError) {
   EXPECT_NE(r.output.find("/nonexistent/model.json"), std::string::npos) << r.output;
 }
 
+TEST(BadInput, UnknownTimeSteppingIsRefusedWithTheAcceptedOnes) {
+  expectRefused(runModel("stepping", modelWith(kVessel, R"("numerics": {"time_stepping": "locale"}, )")),
+                {"stepping.json", "time_stepping", "\"locale\"", "global", "local"});
+}
+
 TEST(Cli, HelpExplainsEveryRunOption) {
   const auto top = runHemoloop("--help");
   EXPECT_EQ(top.exitCode, 0);
   EXPECT_NE(top.output.find("run"), std::string::npos);
   const auto run = runHemoloop("run --help");
   EXPECT_EQ(run.exitCode, 0);
-  for (const char* opt : {"--out", "--threads", "--dx", "--cfl", "--duration", "--quiet", "probes.csv"})
+  for (const char* opt : {"--out", "--threads", "--dx", "--cfl", "--time-stepping", "--duration", "--quiet", "probes.csv"})
     EXPECT_NE(run.output.find(opt), std::string::npos) << opt << " not in:\n" << run.output;
 }
 

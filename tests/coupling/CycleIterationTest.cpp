@@ -167,8 +167,9 @@ void expectAgreement(const model::Model& m, const coupling::CycleRecord& a, cons
 // iteration reproduces that cycle. The characteristic exchange solves every 1D–0D end with the
 // monolithic couplers' relations in the monolithic order (local time stepping, the model's), so
 // what is left is the monolithic run's own distance from periodicity (J < 1e-3) and solver
-// tolerances: measured 0.02 % J, 0.007 % worst mean flow after one iteration. Cheap (~10 s):
-// it catches any change that moves the fixed point without the long run below.
+// tolerances: measured after two iterations J = 4e-4 against the monolithic cycle, worst mean
+// flow 0.06 %, aortic P 0.001 % of pulse, P–V 0.005 %. Cheap (~10 s): it catches any change
+// that moves the fixed point without the long run below.
 TEST(CycleIteration, WholeBodyMonolithicPeriodicStateIsTheFixedPoint) {
   const auto m = model::loadModelFile(HEMOLOOP_SOURCE_DIR "/models/whole_body.json");
   coupling::Simulation sim(m);
@@ -190,11 +191,12 @@ TEST(CycleIteration, WholeBodyMonolithicPeriodicStateIsTheFixedPoint) {
 // moves information across one subsystem (vessel, junction, bed), so one lap heart → beds →
 // heart takes ~40 of them, and the mean arterial pressure settles only after several laps
 // (time constant ~100 iterations; eq. 26's J < 0.05 is reached after ~80, when mean flows are
-// still ~5 % off). So the iteration runs a fixed 220 iterations (measured: worst mean Q 0.6 %,
-// aortic P 0.9 % of pulse, P–V 0.3 %), against the monolithic run to J < 1e-3.
-// Δx = 2 mm instead of the model's 1 mm (vessels keep ≥ 10 cells) makes an iteration ~3× cheaper
-// (~0.25 s on 2 threads; ~60 s in all, its own ctest entry); the convergence history does not
-// depend on it (measured: the same error per iteration to 3 digits).
+// still ~5 % off). So the iteration runs a fixed 220 iterations (measured: J < 0.05 first at
+// iteration 72, J_220 = 0.007; worst mean Q 0.66 %, aortic P 0.95 % of pulse, P–V 0.31 %),
+// against the monolithic run to J < 1e-3. Δx = 2 mm instead of the model's 1 mm (vessels keep
+// ≥ 10 cells) makes an iteration ~3× cheaper (~0.25 s on 2 threads: ~60 s alone, ~90 s under
+// ctest -j2, its own ctest entry); the convergence history does not depend on it (measured: the
+// same errors per iteration to 2–3 digits as at 1 mm).
 TEST(CycleIteration, WholeBodyReachesMonolithicPeriodicState) {
   auto m = model::loadModelFile(HEMOLOOP_SOURCE_DIR "/models/whole_body.json");
   m.numerics.dx = 2e-3;

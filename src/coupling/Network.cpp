@@ -3,6 +3,7 @@
 #include "solvers/EndSolver.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <map>
 #include <fmt/format.h>
@@ -123,9 +124,18 @@ void Network::partitionLocal(int workers) {
     const bool junction = dynamic_cast<const JunctionCoupler*>(couplers_[c].get()) != nullptr;
     cs.push_back({junction ? 3.0 : (couplers_[c].get() == heart_ ? 4.0 : 1.0), c});
   }
-  localChunks_ = lpt(vs);
+  // Vessels and coupled solves are handed out dynamically, largest first (list scheduling: each
+  // free worker takes the next); their measured times vary over a cycle by more than a static
+  // partition's ~5 % imbalance. 0D advances are few and fixed: a static partition.
+  auto byCost = [](std::vector<std::pair<double, int>> items) {
+    std::stable_sort(items.begin(), items.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::vector<int> order;
+    for (const auto& it : items) order.push_back(it.second);
+    return order;
+  };
+  vesselOrder_ = byCost(vs);
+  coupledOrder_ = byCost(cs);
   zeroDChunks_ = lpt(zd);
-  coupledChunks_ = lpt(cs);
   localPartitionedFor_ = workers;
 }
 
@@ -203,14 +213,19 @@ Network::IntervalReport Network::advanceInterval(double dtc, double cfl) {
       for (int s = 0; s < zeroDSubsteps; ++s) couplers_[c]->advance(t_ + double(s) * h0, h0, vessels_);
   }, tbb::static_partitioner());
   // B. Every vessel alone over the interval.
-  tbb::parallel_for(std::size_t(0), localChunks_.size(), [&](std::size_t w) {
-    for (int v : localChunks_[w]) substeps_[v] = advanceVesselLocal(v, dtc, cfl);
+  std::atomic<std::size_t> next{0};
+  tbb::parallel_for(0, workers, [&](int) {
+    for (std::size_t k; (k = next.fetch_add(1, std::memory_order_relaxed)) < vesselOrder_.size();) {
+      const int v = vesselOrder_[k];
+      substeps_[v] = advanceVesselLocal(v, dtc, cfl);
+    }
   }, tbb::static_partitioner());
   // C. Coupled ends at t + Δt_c.
   const double tNew = t_ + dtc;
-  tbb::parallel_for(std::size_t(0), coupledChunks_.size(), [&](std::size_t w) {
-    for (int ci : coupledChunks_[w]) {
-      Coupler& c = *couplers_[ci];
+  next = 0;
+  tbb::parallel_for(0, workers, [&](int) {
+    for (std::size_t k; (k = next.fetch_add(1, std::memory_order_relaxed)) < coupledOrder_.size();) {
+      Coupler& c = *couplers_[coupledOrder_[k]];
       try {
         c.solve(tNew, dtc, vessels_);
       } catch (const std::runtime_error& err) {

@@ -241,13 +241,17 @@ Network::IntervalReport Network::advanceInterval(double dtc, double cfl) {
 }
 
 Network::StepLimit Network::stableStep(double cfl) const {
+  // The sweep in parallel over vessels (it runs every coupling step of the global scheme), the
+  // minimum and the limiting node serially: the same answer for any thread count.
+  rates_.resize(vessels_.size());
+  tbb::parallel_for(std::size_t(0), vessels_.size(), [&](std::size_t i) { rates_[i] = vessels_[i].maxCharacteristicRate(); });
   StepLimit lim{INFINITY, -1, -1};
   for (std::size_t i = 0; i < vessels_.size(); ++i) {
-    const double rate = vessels_[i].maxCharacteristicRate();
-    if (!std::isfinite(rate)) throw nonPhysical(int(i));
-    const double dt = cfl / rate;
-    if (dt < lim.dt) lim = {dt, static_cast<int>(i), vessels_[i].fastestNode()};
+    if (!std::isfinite(rates_[i])) throw nonPhysical(int(i));
+    const double dt = cfl / rates_[i];
+    if (dt < lim.dt) lim = {dt, static_cast<int>(i), -1};
   }
+  if (lim.vessel >= 0) lim.node = vessels_[lim.vessel].fastestNode();
   return lim;
 }
 

@@ -110,6 +110,7 @@ class Network {
   std::vector<std::vector<int>> vesselBoundaries_;  ///< [vessel] its EndCouplers
   std::vector<std::array<bool, 2>> coupledEnd_;     ///< [vessel][inlet, outlet] closed by a junction, bed or heart
   std::vector<int> zeroD_, coupled_;                ///< couplers with a 0D state; couplers solved at Δt_c
+  mutable std::vector<double> rates_;  ///< scratch of stableStep
   std::vector<int> vesselOrder_, coupledOrder_;  ///< by estimated cost, largest first
   std::vector<std::vector<int>> zeroDChunks_;
   int localPartitionedFor_ = 0;

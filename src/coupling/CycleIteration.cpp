@@ -677,6 +677,7 @@ Simulation::PeriodicReport CycleIteration::runPeriodic(int maxIterations, double
       rep.run.minStep = std::min(rep.run.minStep, vesselMinStep_[v]);
       rep.run.maxStep = std::max(rep.run.maxStep, vesselMaxStep_[v]);
       maxSteps = std::max(maxSteps, vesselSteps_[v]);
+      rep.run.nodeUpdates += vesselSteps_[v] * vessels_[v].nodes();
     }
     rep.run.steps += maxSteps;  // the finest vessel's steps (a monolithic step's count)
     rep.run.wallSeconds += wall;

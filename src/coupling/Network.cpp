@@ -234,8 +234,11 @@ Network::IntervalReport Network::advanceInterval(double dtc, double cfl) {
     }
   }, tbb::static_partitioner());
   t_ = tNew;
-  IntervalReport rep{0, zeroDSubsteps};
-  for (std::size_t v = 0; v < vessels_.size(); ++v) rep.nodeUpdates += (long long)substeps_[v] * vessels_[v].nodes();
+  IntervalReport rep{0, 1, zeroDSubsteps};
+  for (std::size_t v = 0; v < vessels_.size(); ++v) {
+    rep.nodeUpdates += (long long)substeps_[v] * vessels_[v].nodes();
+    rep.finestSubsteps = std::max(rep.finestSubsteps, substeps_[v]);
+  }
   checkedByInterval_ = true;
   return rep;
 }
@@ -256,6 +259,7 @@ Network::StepLimit Network::stableStep(double cfl) const {
 }
 
 void Network::step(double dt) {
+  checkedByInterval_ = false;  // checkPhysical must sweep every grid again
   const int workers = std::max(1, tbb::this_task_arena::max_concurrency());
   if (workers != partitionedFor_) partition(workers);
   // Phase 1: each vessel's outgoing invariants and interior (they touch only that vessel), and

@@ -55,16 +55,21 @@ class Network {
   ///      sub-steps, the incoming invariant of that end's last coupled solve (held);
   ///   C. junctions, beds and the heart solve their ends at t + Δt_c, as in `step`.
   /// What it costs: a coupled end sees its neighbours only every Δt_c (first order in Δt_c, where
-  /// `step` couples every step). The 0D sub-steps: the global step count of the initial state.
+  /// `step` couples every step). The 0D sub-steps: the global step count of the initial state,
+  /// fixed for the run (RK4 of the beds and heart does not depend on the vessels' Courant limit).
   struct IntervalReport {
     long long nodeUpdates = 0;  ///< Σ n_v · nodes_v
-    int zeroDSubsteps = 0;      ///< the 0D elements' RK4 steps (the finest vessel's count)
+    int finestSubsteps = 0;     ///< max n_v: the finest vessel's steps in this interval
+    int zeroDSubsteps = 0;      ///< the 0D elements' RK4 steps
   };
   IntervalReport advanceInterval(double dtc, double cfl);
   bool localStepping() const { return local_; }
   /// Call after writing vessel states from outside (a restored checkpoint): drops what
   /// advanceInterval kept from the last interval.
-  void stateReplaced() { std::fill(interiorRate_.begin(), interiorRate_.end(), 0.0); }
+  void stateReplaced() {
+    std::fill(interiorRate_.begin(), interiorRate_.end(), 0.0);
+    checkedByInterval_ = false;
+  }
 
   /// Blood volume: Σ ∫A dx of the vessels plus the 0D compliances' volumes [m³].
   double volume() const;

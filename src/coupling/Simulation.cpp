@@ -129,6 +129,7 @@ Simulation::PeriodicReport Simulation::runPeriodic(double period, int maxCycles,
     rep.cycleWallSeconds = resume->cycleWallSeconds;
     rep.run.volumeStart = resume->volumeStart;
     rep.run.steps = resume->steps;
+    rep.run.nodeUpdates = resume->nodeUpdates;
     rep.run.wallSeconds = resume->wallSeconds;
     rep.run.minStep = resume->minStep;
     rep.run.maxStep = resume->maxStep;
@@ -167,6 +168,7 @@ Simulation::PeriodicReport Simulation::runPeriodic(double period, int maxCycles,
       st.previous = prev;
       st.volumeStart = rep.run.volumeStart;
       st.steps = rep.run.steps;
+      st.nodeUpdates = rep.run.nodeUpdates;
       st.wallSeconds = rep.run.wallSeconds;
       st.minStep = rep.run.minStep;
       st.maxStep = rep.run.maxStep;
@@ -217,7 +219,7 @@ RunReport Simulation::run(double duration, const OnSample& onSample, const Progr
     if (net_.localStepping()) {
       const auto ir = net_.advanceInterval(dtc, model_.numerics.cfl);
       rep.nodeUpdates += ir.nodeUpdates;
-      n = ir.zeroDSubsteps, dt = dtc / n;
+      n = ir.finestSubsteps, dt = dtc / n;  // steps and step range: the finest vessel's
     } else {
       for (int s = 0; s < n; ++s) {
         net_.step(dt);

@@ -88,7 +88,7 @@ class Simulation {
     analysis::CycleSignals previous;
     std::vector<std::vector<double>> A, Q, coupler;  ///< per vessel, per vessel, per coupler
     double volumeStart = 0;
-    long long steps = 0;
+    long long steps = 0, nodeUpdates = 0;
     double wallSeconds = 0, minStep = 0, maxStep = 0;
   };
   /// Snapshot of the network (A, Q, 0D states, time) into s.

@@ -14,7 +14,8 @@ namespace hemoloop::io {
 
 namespace {
 
-constexpr char kMagic[8] = {'H', 'L', 'C', 'K', 'P', 'T', '0', '1'};
+// Format 02 adds the node-update count (local time stepping) after the step range.
+constexpr char kMagic[8] = {'H', 'L', 'C', 'K', 'P', 'T', '0', '2'};
 
 /// The checkpoint's bytes, built in memory and written in one atomic step.
 class Out {
@@ -92,6 +93,7 @@ void writeCheckpoint(const std::string& dir, const coupling::Simulation::Periodi
   o.f64(s.wallSeconds);
   o.f64(s.minStep);
   o.f64(s.maxStep);
+  o.u64(static_cast<std::uint64_t>(s.nodeUpdates));
   // The state first, then its description: checkpoint.json always describes a complete .bin.
   writeFileAtomically(path, o.bytes());
   nlohmann::json j = info;
@@ -117,6 +119,9 @@ coupling::Simulation::PeriodicState readCheckpoint(const std::string& dir, nlohm
     In in(f, path);
     char magic[8];
     in.raw(magic, sizeof magic);
+    if (std::memcmp(magic, kMagic, 6) == 0 && std::memcmp(magic, kMagic, sizeof magic) != 0)
+      throw OutputError(fmt::format("{}: checkpoint format {}{} is not this hemoloop's ({}{}); rerun from the start",
+                                    path, magic[6], magic[7], kMagic[6], kMagic[7]));
     if (std::memcmp(magic, kMagic, sizeof magic) != 0) throw OutputError(path + ": not a hemoloop checkpoint");
     s.time = in.f64();
     s.cyclesDone = static_cast<int>(in.u64());
@@ -132,6 +137,7 @@ coupling::Simulation::PeriodicState readCheckpoint(const std::string& dir, nlohm
     s.wallSeconds = in.f64();
     s.minStep = in.f64();
     s.maxStep = in.f64();
+    s.nodeUpdates = static_cast<long long>(in.u64());
   } catch (...) {
     std::fclose(f);
     throw;

@@ -2,6 +2,8 @@
 // SIGINT/SIGTERM leave a checkpoint and exit cleanly.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <chrono>
 #include <csignal>
 #include <filesystem>
@@ -63,6 +65,9 @@ TEST(Resume, KilledDefaultRunResumesToBitIdenticalResults) {
   r = runHemoloop("run --resume '" + b + "' -q");
   ASSERT_EQ(r.exitCode, 0) << r.output;
   for (const char* f : {"probes.csv", "heart.csv", "beds.csv"}) EXPECT_TRUE(slurp(a + "/" + f) == slurp(b + "/" + f)) << f;
+  // The work counts cover the whole run, not only what ran after the resume.
+  const auto sa = nlohmann::json::parse(slurp(a + "/summary.json")), sb = nlohmann::json::parse(slurp(b + "/summary.json"));
+  for (const char* k : {"time_steps", "node_updates", "cycles"}) EXPECT_EQ(sa[k], sb[k]) << k;
 }
 
 TEST(Resume, SigintLeavesACheckpointAndExitsCleanly) {

@@ -1,6 +1,5 @@
 #include "io/HtmlReport.hpp"
 
-#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -13,6 +12,7 @@
 #include <regex>
 #include <sstream>
 
+#include "io/JsonFile.hpp"  // writeFileAtomically
 #include "io/ProbeCsvWriter.hpp"  // OutputError
 #include "io/ReportPage.hpp"
 
@@ -231,18 +231,7 @@ HtmlReportResult writeHtmlReport(const std::string& dir, const HtmlReportOptions
 
   HtmlReportResult res;
   res.path = (fs::path(dir) / "report.html").string();
-  const std::string tmp = res.path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw OutputError(fmt::format("cannot write {}: {}", tmp, std::strerror(errno)));
-  const bool ok = std::fwrite(html.data(), 1, html.size(), f) == html.size() && std::fflush(f) == 0;
-  const int err = errno;
-  const bool closed = std::fclose(f) == 0;
-  if (!ok || !closed) {
-    std::remove(tmp.c_str());
-    throw OutputError(fmt::format("writing {} failed: {}", res.path, std::strerror(err)));
-  }
-  if (std::rename(tmp.c_str(), res.path.c_str()) != 0)
-    throw OutputError(fmt::format("cannot move {} into place: {}", res.path, std::strerror(errno)));
+  writeFileAtomically(res.path, html);
   res.bytes = html.size();
   return res;
 }

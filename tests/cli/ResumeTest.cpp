@@ -20,13 +20,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 /// Starts `hemoloop run ...` in the background, waits until DIR/checkpoint.json exists (the run is
 /// then inside its next cycle), and sends `sig`. Returns the exit status.
 int runAndSignal(const std::vector<std::string>& args, const std::string& dir, int sig) {
@@ -64,9 +57,9 @@ TEST(Resume, KilledDefaultRunResumesToBitIdenticalResults) {
   ASSERT_FALSE(fs::exists(b + "/summary.json")) << "killed before writing results";
   r = runHemoloop("run --resume '" + b + "' -q");
   ASSERT_EQ(r.exitCode, 0) << r.output;
-  for (const char* f : {"probes.csv", "heart.csv", "beds.csv"}) EXPECT_TRUE(slurp(a + "/" + f) == slurp(b + "/" + f)) << f;
+  for (const char* f : {"probes.csv", "heart.csv", "beds.csv"}) EXPECT_TRUE(readFile(a + "/" + f) == readFile(b + "/" + f)) << f;
   // The work counts cover the whole run, not only what ran after the resume.
-  const auto sa = nlohmann::json::parse(slurp(a + "/summary.json")), sb = nlohmann::json::parse(slurp(b + "/summary.json"));
+  const auto sa = nlohmann::json::parse(readFile(a + "/summary.json")), sb = nlohmann::json::parse(readFile(b + "/summary.json"));
   for (const char* k : {"time_steps", "node_updates", "cycles"}) EXPECT_EQ(sa[k], sb[k]) << k;
 }
 
@@ -81,7 +74,7 @@ TEST(Resume, SigintLeavesACheckpointAndExitsCleanly) {
   EXPECT_TRUE(fs::exists(b + "/checkpoint.bin"));
   r = runHemoloop("run --resume '" + b + "' -q");
   ASSERT_EQ(r.exitCode, 0) << r.output;
-  EXPECT_TRUE(slurp(a + "/probes.csv") == slurp(b + "/probes.csv"));
+  EXPECT_TRUE(readFile(a + "/probes.csv") == readFile(b + "/probes.csv"));
 }
 
 TEST(Resume, MissingOrCorruptCheckpointIsAClearError) {

@@ -27,13 +27,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 /// The page's embedded data (the JSON inside <script id="report-data">).
 json embeddedData(const std::string& html) {
   const std::string open = "<script type=\"application/json\" id=\"report-data\">";
@@ -157,7 +150,7 @@ TEST(HtmlReport, RunWritesASelfContainedReportAndReportRebuildsIt) {
   const auto r = runHemoloop("run '" + sourceDir() + "/models/benchmarks/cca.json' --out '" + dir + "' -q");
   ASSERT_EQ(r.exitCode, 0) << r.output;
   ASSERT_TRUE(fs::exists(dir + "/report.html"));
-  const std::string html = slurp(dir + "/report.html");
+  const std::string html = readFile(dir + "/report.html");
   expectSelfContained(html);
   expectFigures(html, false);
   EXPECT_LT(html.size(), 10u * 1000 * 1000);
@@ -178,7 +171,7 @@ TEST(HtmlReport, RunWritesASelfContainedReportAndReportRebuildsIt) {
       "C_Loss": [0, 1, 3], "C_Var": [0, 0.5, 2]}}})");
   const auto rr = runHemoloop("report '" + dir + "'");
   EXPECT_EQ(rr.exitCode, 0) << rr.output;
-  const std::string html2 = slurp(dir + "/report.html");
+  const std::string html2 = readFile(dir + "/report.html");
   expectSelfContained(html2);
   expectFigures(html2, true);
   EXPECT_EQ(embeddedData(html2)["scaling"]["schedulers"][0]["name"], "sjf");
@@ -260,7 +253,7 @@ TEST(HtmlReport, AWholeBodySizedCycleStaysUnder10MB) {
                            {"wall_seconds", 60.0}, {"wall_seconds_per_cycle", 12.0}, {"grid_nodes", 14956}, {"threads", 2},
                            {"blood_volume_ml", {{"start", 2143.8}, {"end", 2143.7}}}, {"vessels", vessels}});
   const auto res = io::writeHtmlReport(dir);
-  const std::string html = slurp(res.path);
+  const std::string html = readFile(res.path);
   EXPECT_EQ(res.bytes, html.size());
   EXPECT_LT(html.size(), 10u * 1000 * 1000) << "the whole-body page must stay under 10 MB";
   expectSelfContained(html);
@@ -296,7 +289,7 @@ TEST(HtmlReport, AFixedLengthRunShowsItsProbes) {
   const auto r = runHemoloop("run '" + sourceDir() + "/models/benchmarks/cca.json' --duration 0.05 --out '" + dir + "' -q");
   ASSERT_EQ(r.exitCode, 0) << r.output;
   EXPECT_TRUE(fs::exists(dir + "/results.h5"));
-  const std::string html = slurp(dir + "/report.html");
+  const std::string html = readFile(dir + "/report.html");
   expectSelfContained(html);
   expectFigures(html, false);
   const json d = embeddedData(html);
@@ -322,7 +315,7 @@ TEST(HtmlReport, AScalingRunsOwnDirectoryGetsAReport) {
                              "C_Var": [0, 3, 6, 9], "measured": [true, true, false, false], "makespan_s": [1, 0.55, 0.4, 0.32]}}})");
   const auto r = runHemoloop("report '" + dir + "' -q");
   ASSERT_EQ(r.exitCode, 0) << r.output;
-  const std::string html = slurp(dir + "/report.html");
+  const std::string html = readFile(dir + "/report.html");
   expectSelfContained(html);
   expectFigures(html, true);
   const json d = embeddedData(html);

@@ -94,4 +94,12 @@ inline void writeFile(const std::string& path, const std::string& text) {
   std::ofstream(path) << text;
 }
 
+/// The whole file, byte for byte ("" if it cannot be read).
+inline std::string readFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 }  // namespace hemoloop::test

@@ -14,6 +14,45 @@
 
 namespace hemoloop::coupling {
 
+namespace {
+
+using CostedItems = std::vector<std::pair<double, int>>;  ///< (estimated cost, index)
+
+void largestFirst(CostedItems& items) {
+  std::stable_sort(items.begin(), items.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+}
+
+/// Longest-processing-time-first: each item, largest first, to the least loaded of `workers`.
+std::vector<std::vector<int>> lptChunks(CostedItems items, int workers) {
+  largestFirst(items);
+  std::vector<std::vector<int>> chunks(static_cast<std::size_t>(workers));
+  std::vector<double> load(static_cast<std::size_t>(workers), 0.0);
+  for (const auto& [cost, i] : items) {
+    const auto w = static_cast<std::size_t>(std::min_element(load.begin(), load.end()) - load.begin());
+    load[w] += cost;
+    chunks[w].push_back(i);
+  }
+  return chunks;
+}
+
+}  // namespace
+
+double Network::interiorCostPerNode(int v) const {
+  // From bench/kernels.cpp at the time of the estimate: a tapered vein's interior cost ~1.6x the
+  // others'.
+  const auto& ve = vessels_[static_cast<std::size_t>(v)];
+  const bool heavy = ve.law().kind() == physics::LawKind::Vein && ve.wall(0).A0 != ve.wall(ve.cells()).A0;
+  return heavy ? 1.6 : 1.0;
+}
+
+double Network::solveCost(int c) const {
+  // A junction's Newton solve costs about three single-end solves (bench/kernels.cpp), the
+  // heart's several.
+  const Coupler* p = couplers_[static_cast<std::size_t>(c)].get();
+  if (p == heart_) return 4.0;
+  return dynamic_cast<const JunctionCoupler*>(p) ? 3.0 : 1.0;
+}
+
 Network::Network(const model::Model& m) {
   vessels_.reserve(m.vessels.size());
   for (const auto& v : m.vessels) vessels_.emplace_back(v, m.blood, m.numerics);
@@ -58,84 +97,42 @@ Network::Network(const model::Model& m) {
 
 void Network::partition(int workers) {
   // Longest-processing-time-first on estimated costs (grid nodes for a vessel; a few for a 0D
-  // element), so the chunks of a phase take about the same time.
-  struct Item {
-    double cost;
-    int index;
-    bool vessel;
-  };
-  std::vector<Item> items;
-  // Per-node cost from bench/kernels.cpp: a tapered vein's interior costs ~1.6x the others'.
-  for (std::size_t v = 0; v < vessels_.size(); ++v) {
-    const auto& ve = vessels_[v];
-    const bool heavy = ve.law().kind() == physics::LawKind::Vein && ve.wall(0).A0 != ve.wall(ve.cells()).A0;
-    items.push_back({double(ve.nodes()) * (heavy ? 1.6 : 1.0), int(v), true});
-  }
-  for (std::size_t c = 0; c < couplers_.size(); ++c) items.push_back({couplers_[c].get() == heart_ ? 60.0 : 4.0, int(c), false});
-  std::stable_sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.cost > b.cost; });
+  // element), so the chunks of a phase take about the same time. Items ≥ nv are couplers.
+  const int nv = int(vessels_.size());
+  CostedItems items;
+  for (int v = 0; v < nv; ++v) items.push_back({double(vessels_[v].nodes()) * interiorCostPerNode(v), v});
+  for (std::size_t c = 0; c < couplers_.size(); ++c) items.push_back({couplers_[c].get() == heart_ ? 60.0 : 4.0, nv + int(c)});
   chunks_.assign(static_cast<std::size_t>(workers), {});
-  std::vector<double> load(static_cast<std::size_t>(workers), 0.0);
-  for (const auto& it : items) {
-    const auto w = static_cast<std::size_t>(std::min_element(load.begin(), load.end()) - load.begin());
-    load[w] += it.cost;
-    (it.vessel ? chunks_[w].vessels : chunks_[w].couplers).push_back(it.index);
-  }
-  // The solve phase has only couplers: a junction's Newton solve costs about three single-end
-  // solves (bench/kernels.cpp), the heart's several.
-  solveChunks_.assign(static_cast<std::size_t>(workers), {});
-  std::vector<std::pair<double, int>> solves;
-  for (std::size_t c = 0; c < couplers_.size(); ++c) {
-    const Coupler* p = couplers_[c].get();
-    const bool junction = std::find(junctions_.begin(), junctions_.end(), p) != junctions_.end();
-    solves.push_back({junction ? 3.0 : (p == heart_ ? 4.0 : 1.0), int(c)});
-  }
-  std::stable_sort(solves.begin(), solves.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
-  std::vector<double> sload(static_cast<std::size_t>(workers), 0.0);
-  for (const auto& [cost, c] : solves) {
-    const auto w = static_cast<std::size_t>(std::min_element(sload.begin(), sload.end()) - sload.begin());
-    sload[w] += cost;
-    solveChunks_[w].push_back(c);
-  }
+  const auto mixed = lptChunks(std::move(items), workers);
+  for (std::size_t w = 0; w < mixed.size(); ++w)
+    for (int i : mixed[w]) (i < nv ? chunks_[w].vessels : chunks_[w].couplers).push_back(i < nv ? i : i - nv);
+  // The solve phase has only couplers.
+  CostedItems solves;
+  for (std::size_t c = 0; c < couplers_.size(); ++c) solves.push_back({solveCost(int(c)), int(c)});
+  solveChunks_ = lptChunks(std::move(solves), workers);
   partitionedFor_ = workers;
 }
 
 void Network::partitionLocal(int workers) {
   // As `partition`, with a vessel's cost its nodes times its own sub-steps per interval (at the
-  // initial state; the ratios barely change over a cycle).
-  auto lpt = [workers](std::vector<std::pair<double, int>> items) {
-    std::stable_sort(items.begin(), items.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
-    std::vector<std::vector<int>> chunks(static_cast<std::size_t>(workers));
-    std::vector<double> load(static_cast<std::size_t>(workers), 0.0);
-    for (const auto& [cost, i] : items) {
-      const auto w = static_cast<std::size_t>(std::min_element(load.begin(), load.end()) - load.begin());
-      load[w] += cost;
-      chunks[w].push_back(i);
-    }
-    return chunks;
-  };
-  std::vector<std::pair<double, int>> vs, zd, cs;
-  for (std::size_t v = 0; v < vessels_.size(); ++v) {
-    const auto& ve = vessels_[v];
-    const bool heavy = ve.law().kind() == physics::LawKind::Vein && ve.wall(0).A0 != ve.wall(ve.cells()).A0;
-    vs.push_back({double(ve.nodes()) * (heavy ? 1.6 : 1.0) * ve.maxCharacteristicRate(), int(v)});
-  }
+  // initial state; the ratios barely change over a cycle). Vessels and coupled solves are handed
+  // out dynamically, largest first (list scheduling: each free worker takes the next); their
+  // measured times vary over a cycle by more than a static partition's ~5 % imbalance. 0D
+  // advances are few and fixed: a static partition.
+  CostedItems vs, zd, cs;
+  for (std::size_t v = 0; v < vessels_.size(); ++v)
+    vs.push_back({double(vessels_[v].nodes()) * interiorCostPerNode(int(v)) * vessels_[v].maxCharacteristicRate(), int(v)});
   for (int c : zeroD_) zd.push_back({couplers_[c].get() == heart_ ? 15.0 : 1.0, c});
-  for (int c : coupled_) {
-    const bool junction = dynamic_cast<const JunctionCoupler*>(couplers_[c].get()) != nullptr;
-    cs.push_back({junction ? 3.0 : (couplers_[c].get() == heart_ ? 4.0 : 1.0), c});
-  }
-  // Vessels and coupled solves are handed out dynamically, largest first (list scheduling: each
-  // free worker takes the next); their measured times vary over a cycle by more than a static
-  // partition's ~5 % imbalance. 0D advances are few and fixed: a static partition.
-  auto byCost = [](std::vector<std::pair<double, int>> items) {
-    std::stable_sort(items.begin(), items.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
-    std::vector<int> order;
-    for (const auto& it : items) order.push_back(it.second);
-    return order;
+  for (int c : coupled_) cs.push_back({solveCost(c), c});
+  auto order = [](CostedItems items) {
+    largestFirst(items);
+    std::vector<int> o;
+    for (const auto& it : items) o.push_back(it.second);
+    return o;
   };
-  vesselOrder_ = byCost(vs);
-  coupledOrder_ = byCost(cs);
-  zeroDChunks_ = lpt(zd);
+  vesselOrder_ = order(std::move(vs));
+  coupledOrder_ = order(std::move(cs));
+  zeroDChunks_ = lptChunks(std::move(zd), workers);
   localPartitionedFor_ = workers;
 }
 

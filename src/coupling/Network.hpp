@@ -94,6 +94,10 @@ class Network {
     std::vector<int> vessels, couplers;
   };
   void partition(int workers);
+  /// Estimated relative costs for the partitions: per grid node of a vessel's interior, and of a
+  /// coupler's end solve.
+  double interiorCostPerNode(int vessel) const;
+  double solveCost(int coupler) const;
   std::vector<Chunk> chunks_;
   std::vector<std::vector<int>> solveChunks_;
   int partitionedFor_ = 0;

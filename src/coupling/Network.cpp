@@ -304,7 +304,7 @@ void Network::checkPhysical() const {
     for (std::size_t v = 0; v < vessels_.size(); ++v) {
       const auto& ve = vessels_[v];
       for (int i : {0, ve.cells()})
-        if (bad[v] < 0 && (!(ve.A[i] > 0.0) || !std::isfinite(ve.A[i]) || !std::isfinite(ve.Q[i]))) bad[v] = i;
+        if (bad[v] < 0 && !ve.physicalAt(i)) bad[v] = i;
     }
   } else {
     bad.resize(vessels_.size());

@@ -267,7 +267,7 @@ double Vessel::referenceVolume() const {
 
 int Vessel::firstBadNode() const {
   for (int i = 0; i <= n_; ++i)
-    if (!(A[i] > 0.0) || !std::isfinite(A[i]) || !std::isfinite(Q[i])) return i;
+    if (!physicalAt(i)) return i;
   return -1;
 }
 

@@ -10,6 +10,7 @@
 // the outgoing Riemann invariant at the foot of its characteristic (eq. 24), which
 // `computeOutgoingInvariants` takes from the state at tⁿ before the interior is advanced.
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -83,7 +84,9 @@ class Vessel {
   /// ∫A0 dx [m³].
   double referenceVolume() const;
 
-  /// Index of the first node whose state is not finite or has A ≤ 0, or −1.
+  /// Whether node i's state is physical: finite, with A > 0.
+  bool physicalAt(int i) const { return A[i] > 0.0 && std::isfinite(A[i]) && std::isfinite(Q[i]); }
+  /// Index of the first node that is not physicalAt, or −1.
   int firstBadNode() const;
 
  private:

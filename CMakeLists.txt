@@ -74,7 +74,6 @@ if(HEMOLOOP_BUILD_TESTS)
   target_include_directories(hemoloop_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
   target_compile_definitions(hemoloop_tests PRIVATE
     HEMOLOOP_BINARY="$<TARGET_FILE:hemoloop>"
-    HEMOLOOP_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
     HEMOLOOP_TEST_OUT="${CMAKE_BINARY_DIR}/test-output")
   add_dependencies(hemoloop_tests hemoloop)
   # Each test is its own ctest entry, except the whole-body suite: its tests share one long run
@@ -107,6 +106,10 @@ if(HEMOLOOP_BUILD_TESTS)
     add_test(NAME model_schema COMMAND sh -c "echo 'model_schema: needs node and node_modules/ajv: run npm install'; exit 1")
   endif()
   # --- end model file JSON Schema test ---
+  # The repository stands alone (no reference to a sibling folder) and its generated models are
+  # what the generators make from the data in the repository.
+  add_test(NAME standalone COMMAND bash ${CMAKE_SOURCE_DIR}/tests/scripts/check_standalone.sh ${CMAKE_SOURCE_DIR})
+  add_test(NAME generated_models COMMAND bash ${CMAKE_SOURCE_DIR}/tests/scripts/check_generated_models.sh ${CMAKE_SOURCE_DIR})
 endif()
 
 # libFuzzer target on the model loader (clang only): make fuzz.

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Build hemoloop's built-in whole-body model (models/whole_body.json) from the parameter data.
 
-The data (../shared/data: vessels.csv, topology.csv, microvasculature.csv, heart.json and their
-README) is read-only and carries every number with its source. This script only re-expresses it
+The data (data/whole_body: vessels.csv, topology.csv, microvasculature.csv, heart.json and their
+README) is kept as delivered and carries every number with its source. This script only re-expresses it
 in the model-file format of docs/model-format.md (units cm + mmHg), adds the run/numerics
 settings and a schematic body map (layout), validates the network, and writes the file.
 
@@ -24,12 +24,12 @@ from decimal import Decimal, getcontext
 
 SCRIPT = "scripts/build_whole_body_model.py"
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-DEFAULT_DATA = os.path.normpath(os.path.join(REPO, "..", "shared", "data"))
+DEFAULT_DATA = os.path.join(REPO, "data", "whole_body")
 DEFAULT_OUT = os.path.join(REPO, "models", "whole_body.json")
 DATA_FILES = ["README.md", "vessels.csv", "topology.csv", "microvasculature.csv", "heart.json"]
 
 # ---------------------------------------------------------------------------------------------
-# Unit conversion (DESIGN.md §2): 1 mmHg = 133.322 Pa, 1 ml = 1e-6 m^3. Lengths in the CSVs are
+# Unit conversion (docs/numerics.md §2): 1 mmHg = 133.322 Pa, 1 ml = 1e-6 m^3. Lengths in the CSVs are
 # already cm, pressures mmHg, wave speeds cm/s; only the SI columns / heart.json are converted.
 # ---------------------------------------------------------------------------------------------
 # Conversions are done in decimal arithmetic on the values as written in the data, then rounded
@@ -719,7 +719,7 @@ def build(data_dir):
         "name": "whole_body",
         "description": "Closed-loop whole-body circulation of Liu & Suito: 107 1D vessels (arteries, veins, portal "
                        "veins), 53 junctions, 27 three-compartment microvascular beds, a four-chamber heart with "
-                       "pulmonary RLC compartments. Generated from ../shared/data; do not edit by hand, edit the "
+                       "pulmonary RLC compartments. Generated from data/whole_body; do not edit by hand, edit the "
                        "data or the script's OVERRIDES and rerun " + SCRIPT + ".",
         "metadata": metadata,
         "units": {"length": "cm", "pressure": "mmHg"},
@@ -757,7 +757,7 @@ def build(data_dir):
 # veins (88/89) within the first beat. So every vessel starts with the mean flow of a steady
 # Poiseuille solve of this very model (vessel resistances 8 mu L / (pi r^4) integrated over the
 # taper, bed resistances R_in + R_al + R_cp + R_vn, aortic root at vessel 1's P0, right atrium at
-# STEADY_P_RA_MMHG, as ../shared/data/tools/steady_network.py does). The periodic state does not
+# STEADY_P_RA_MMHG, as data/whole_body/tools/steady_network.py does). The periodic state does not
 # depend on the start; only the transient does.
 STEADY_P_RA_MMHG = 4.0
 

@@ -5,7 +5,7 @@
 //                      + max_t |P_ω^k − P_ω^{k−1}| / max_t |P_ω^{k−1}| ]
 //
 // Denominators are floored at 1e-3 of the largest max|Q| (resp. max|P|) over all nodes, so that
-// a node with (nearly) no flow does not dominate (DESIGN.md §7).
+// a node with (nearly) no flow does not dominate (docs/numerics.md §7).
 
 #include <vector>
 

@@ -17,7 +17,7 @@ struct RunOptions {
   int checkpointEvery = 1;  ///< periodic runs: checkpoint every N cycles into DIR (0: never)
   std::string resume;       ///< continue the run whose checkpoint is in this directory
   double relaxation = 1.0;  ///< --coupling iteration: under-relaxation ω of the exchanged series
-  // Coupling of the loop in time (DESIGN.md §7): "monolithic" or "iteration" (eq. 25), the
+  // Coupling of the loop in time (docs/numerics.md §7): "monolithic" or "iteration" (eq. 25), the
   // latter with its task scheduler (sjf, lpt, steal) and R tasks split into `split` parts.
   std::string coupling = "monolithic";
   std::string scheduler = "sjf";

@@ -1,5 +1,5 @@
 #pragma once
-// `hemoloop scaling`: parallel scaling of the cycle iteration (DESIGN.md §8, paper §5).
+// `hemoloop scaling`: parallel scaling of the cycle iteration (docs/numerics.md §8, paper §5).
 // For every scheduler it runs a few iterations on p = 1 … cores workers and measures the
 // makespan T(p) and the per-worker busy times T_n; then it replays the p = 1 run's measured task
 // times through parallel::ScheduleSimulator for p up to pMax. Writes DIR/scaling.csv and

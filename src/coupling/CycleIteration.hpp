@@ -1,5 +1,5 @@
 #pragma once
-// Cycle iteration (DESIGN.md §7, paper eq. 25): waveform relaxation of the closed loop over whole
+// Cycle iteration (docs/numerics.md §7, paper eq. 25): waveform relaxation of the closed loop over whole
 // cardiac cycles. Iteration k computes one cycle [0, τ] of every subsystem from the others' time
 // series of iteration k−1, sampled every Δt_c. Within an interval (t_{n−1}, t_n] the subsystems
 // couple as the monolithic scheme's local time stepping does (Network::advanceInterval): an

@@ -1,6 +1,6 @@
 #pragma once
 // One cardiac cycle of everything, sampled every output interval: the convergence node set of
-// DESIGN.md §7 (inlet, midpoint and outlet of every vessel; every bed compartment; every heart
+// docs/numerics.md §7 (inlet, midpoint and outlet of every vessel; every bed compartment; every heart
 // chamber) plus the model's probes. Plain data: filled by the Simulation, read by analysis and I/O.
 
 #include <array>

@@ -1,5 +1,5 @@
 #pragma once
-// Monolithic time marching of a network of vessels (DESIGN.md §7). One step tⁿ → tⁿ⁺¹:
+// Monolithic time marching of a network of vessels (docs/numerics.md §7). One step tⁿ → tⁿ⁺¹:
 //   1. outgoing invariants at every vessel end, from tⁿ;
 //   2. 0D states (Windkessels, …) by RK4 with the 1D end values of tⁿ;
 //   3. Lax–Wendroff interiors of all vessels;

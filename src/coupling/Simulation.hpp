@@ -98,7 +98,7 @@ class Simulation {
 
   using CycleBoundary = std::function<void(const PeriodicState&)>;
   /// Runs whole cycles of `period` until J_k < tol or maxCycles; J over the convergence nodes
-  /// of DESIGN.md §7 (CycleRecord::convergenceSignals). With `resume`, continues that state (the
+  /// of docs/numerics.md §7 (CycleRecord::convergenceSignals). With `resume`, continues that state (the
   /// network must have been restored from it). `atBoundary` sees the state after every cycle
   /// that is followed by another (for checkpoints). `stop`, when set from another thread or a signal handler, ends the run
   /// with Interrupted at the next coupling step.

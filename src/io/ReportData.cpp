@@ -290,7 +290,7 @@ json readProbes(const std::string& path, const json& probeInfo, std::size_t maxS
 // ---------------------------------------------------------------- building blocks
 
 std::string defaultReferenceCsvPath() {
-  return (fs::path(HEMOLOOP_SOURCE_DIR) / ".." / "shared" / "benchmarks" / "physiology" / "mean_flows_reference.csv")
+  return (fs::path(HEMOLOOP_SOURCE_DIR) / "data" / "physiology" / "mean_flows_reference.csv")
       .lexically_normal()
       .string();
 }

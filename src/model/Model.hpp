@@ -75,7 +75,7 @@ struct BedSpec {
   std::array<Compartment, 3> c;  ///< arterioles, capillaries, venules
 };
 
-/// Four-chamber elastance heart with valves and the pulmonary circulation (DESIGN.md §6).
+/// Four-chamber elastance heart with valves and the pulmonary circulation (docs/numerics.md §6).
 struct HeartSpec {
   int aorta = -1;                 ///< vessel whose inlet the aortic valve feeds
   std::vector<int> venaeCavae;    ///< vessels whose outlets drain into the right atrium
@@ -114,7 +114,7 @@ struct Numerics {
   double couplingDt = 5e-4;     ///< Δt_c: sampling / coupling step [s]
   std::optional<double> timeStep;  ///< forced step [s]; refused if above the stable limit
   physics::InvariantMode invariant = physics::InvariantMode::Exact;
-  /// Junction condition: equal total pressure P + ρu²/2 (DESIGN.md §4, default), equal static
+  /// Junction condition: equal total pressure P + ρu²/2 (docs/numerics.md §4, default), equal static
   /// pressure P, or openBF's mix (static at bifurcations of 3+ ends, total at 2-vessel joints),
   /// for reproducing openBF's results.
   enum class JunctionPressure { Total, Static, OpenBF };

@@ -497,7 +497,7 @@ json importOpenBF(const std::string& yamlPath, const OpenBFImportOptions& option
   // 2-vessel conjunctions (src/conjunctions.jl); total pressure everywhere, hemoloop's default,
   // moves ADAN56's aortic peak flows by up to 2.3 %.
   doc["numerics"] = {{"dx", dx}, {"min_cells", 5}, {"cfl", cfl}, {"coupling_dt_s", dtc}, {"junction_pressure", "openbf"},
-                     {"_junction_pressure", "openBF's junction conditions; set \"total\" for hemoloop's default (DESIGN.md §4)"}};
+                     {"_junction_pressure", "openBF's junction conditions; set \"total\" for hemoloop's default (docs/numerics.md §4)"}};
   doc["run"] = {{"period_s", period}, {"cycles", cycles}, {"output_interval_s", outEvery}};
 
   const bool v2 = options.openbfV2;

@@ -1,5 +1,5 @@
 #pragma once
-// Tube laws of DESIGN.md §3 (paper eq. 3, 4, 19, 21, 22).
+// Tube laws of docs/numerics.md §3 (paper eq. 3, 4, 19, 21, 22).
 //
 //   a = A/A0,  P(A) = P0 + K (a^α − a^β)                         (eq. 3, Pe = 0)
 //   c²(A)  = (K/ρ) (α a^α − β a^β)                               (eq. 22)
@@ -19,7 +19,7 @@ namespace hemoloop::physics {
 
 enum class LawKind { Artery, Vein };
 
-/// How the Riemann invariant's Γ(A) is evaluated (DESIGN.md §3).
+/// How the Riemann invariant's Γ(A) is evaluated (docs/numerics.md §3).
 enum class InvariantMode {
   Exact,  ///< Γ = ∫ c/s ds (exact for both laws; quadrature for the vein)
   Paper   ///< Γ = 4 (c − c0) for both laws, the paper's eq. 21 (not an invariant for the vein)
@@ -97,7 +97,7 @@ class TubeLaw {
   /// Q_t + (Q²/A + B̃)_x = −f + s, the flux gradient's ∂B̃/∂A·A_x = (A/ρ)P_A·A_x is the pressure
   /// force, and s puts back what the wall's variation along x (A0(x), K(x)) adds or removes:
   ///   s = (K A0'/ρ)[φ(a) − φ(1)] − (K' A0/ρ)[a ψ(a) − φ(a) + φ(1)],  exactly 0 at a = 1.
-  /// (DESIGN.md §3 writes it without the (A/ρ)∂P/∂x|_A part, which does not vanish at rest.)
+  /// (docs/numerics.md §3 writes it without the (A/ρ)∂P/∂x|_A part, which does not vanish at rest.)
   double taperSource(double A, const Wall& w, double dA0dx, double dKdx, double rho) const {
     const double a = A / w.A0;
     const double dphi = phiAtRest() - phi(a);

@@ -1,5 +1,5 @@
 #pragma once
-// Closing one vessel end (DESIGN.md §3, paper eq. 24): the outgoing invariant W at the end is
+// Closing one vessel end (docs/numerics.md §3, paper eq. 24): the outgoing invariant W at the end is
 // known from the interior, which ties the end flow to its area,
 //
 //   Q(A) = A (W − s Γ(A)),   s = +1 at an outlet (W = W_f = u + Γ), −1 at an inlet (W = W_b = u − Γ),

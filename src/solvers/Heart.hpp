@@ -1,5 +1,5 @@
 #pragma once
-// Heart–pulmonary 0D model (DESIGN.md §6, paper eq. 13–17).
+// Heart–pulmonary 0D model (docs/numerics.md §6, paper eq. 13–17).
 //
 // Chambers c ∈ {ra, rv, la, lv}, time-varying elastance (eq. 15):
 //   P_c = (E_A,c e(t) + E_B,c)(V_c − V0_c) + S_v,c dV_c/dt,   e = e_a (atria, eq. 16), e_v (ventricles, eq. 17)
@@ -8,7 +8,7 @@
 // Valves tricuspid (ra→rv), pulmonary (rv→pas), mitral (la→lv), aortic (lv→aorta), eq. 13:
 //   open:   dQ/dt = (P_up − P_down − R Q − B Q|Q|)/L
 //   closed: Q = 0. A closed valve opens when P_up > P_down; an open one closes when its flow
-//   would turn negative (DESIGN.md: the standard reading of the paper's ideal diode).
+//   would turn negative (docs/numerics.md §11: the standard reading of the paper's ideal diode).
 // Pulmonary circulation: compartments C_k dP_k/dt = Σ Q_in − Σ Q_out, joined by links
 //   dQ/dt = (P_from − P_to − R Q)/L, or Q = (P_from − P_to)/R where L = 0; the pulmonary valve
 //   feeds the first compartment, links "to la" empty into the left atrium.

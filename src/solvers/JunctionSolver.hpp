@@ -1,5 +1,5 @@
 #pragma once
-// N = 2…4 vessel ends meeting at one point (DESIGN.md §4, paper eq. 5–8, 11–12, 23).
+// N = 2…4 vessel ends meeting at one point (docs/numerics.md §4, paper eq. 5–8, 11–12, 23).
 //
 // Unknowns: the end areas A_i. Each end's outgoing invariant W_i ties its flow to its area,
 //   Q_i(A_i) = A_i (W_i − s_i Γ_i(A_i)),   s_i = +1 if the vessel meets the junction with its

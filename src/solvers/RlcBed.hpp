@@ -1,5 +1,5 @@
 #pragma once
-// Three-compartment RLC microvasculature (DESIGN.md §5, paper eq. 9–10, Figure 2):
+// Three-compartment RLC microvasculature (docs/numerics.md §5, paper eq. 9–10, Figure 2):
 // arterioles (al) → capillaries (cp) → venules (vn), each a capacitor C_c with pressure P_c and
 // an inductor–resistor branch L_c, R_c carrying Q_c to the next compartment:
 //

@@ -1,6 +1,6 @@
 #pragma once
 // One 1D vessel: conservation form ∂U/∂t + ∂F/∂x = S on a uniform grid, two-step Lax–Wendroff
-// (paper eq. 18–20), DESIGN.md §3.
+// (paper eq. 18–20), docs/numerics.md §3.
 //
 //   U = (A, Q),  F = (Q, Q²/A + B̃(A)),  S = (0, −f + s_taper)
 //

@@ -1,5 +1,5 @@
 // Boileau et al. 2015 test 6 (ADAN56, 77 segments, 31 RCR terminals), imported from openBF's own
-// YAML, against openBF v2's last cycle (../shared/benchmarks/boileau2015/adan56/
+// YAML, against openBF v2's last cycle (tests/data/boileau2015/adan56/
 // openBF_v2_lastcycle_all_vessels.csv, a solver-to-solver target: openBF's MUSCL finite volumes,
 // ρ = 1060, μ = 4 mPa·s, ζ = 2, all stated by the YAML itself).
 //
@@ -108,7 +108,7 @@ void print(const std::vector<SiteError>& errs) {
 }  // namespace
 
 TEST(Adan56Benchmark, AorticMidpointsMatchOpenBFWithinTwoPercent) {
-  const std::string dir = test::sharedDir() + "/benchmarks/boileau2015/adan56";
+  const std::string dir = test::dataDir() + "/boileau2015/adan56";
   const std::string yaml = dir + "/openBF_adan56.yaml";
   model::OpenBFImportOptions opt;
   opt.openbfV2 = true;

@@ -32,7 +32,7 @@ void checkCase(const std::string& modelFile, const std::vector<Site>& sites,
     ASSERT_GE(pi, 0);
     std::vector<double> P, Q;
     for (const auto& row : rep.lastProbes) P.push_back(row[pi].P * 1e-3), Q.push_back(row[pi].Q * 1e6);
-    const auto ref = test::readCsv(test::sharedDir() + "/benchmarks/boileau2015/" + site.reference);
+    const auto ref = test::readCsv(test::dataDir() + "/boileau2015/" + site.reference);
     const auto tr = ref.numbers("t_in_cycle_s");
     const auto eP = analysis::compareSignals(rep.lastTimes, P, tr, ref.numbers("P_kPa"), analysis::Normalisation::PointByPoint);
     const auto eQ = analysis::compareSignals(rep.lastTimes, Q, tr, ref.numbers("Q_ml_per_s"), analysis::Normalisation::ByMaxAbs);
@@ -70,8 +70,8 @@ TEST(BoileauBenchmark, CompareCommandPrintsTheFourMeasures) {
   const std::string dir = test::scratchDir("compare-cca");
   auto r = test::runHemoloop("run '" + test::sourceDir() + "/models/benchmarks/cca.json' --out '" + dir + "' -q");
   ASSERT_EQ(r.exitCode, 0) << r.output;
-  r = test::runHemoloop("compare '" + dir + "/probes.csv' '" + test::sharedDir() +
-                        "/benchmarks/boileau2015/cca/ref_FV_lastcycle.csv' --probe mid");
+  r = test::runHemoloop("compare '" + dir + "/probes.csv' '" + test::dataDir() +
+                        "/boileau2015/cca/ref_FV_lastcycle.csv' --probe mid");
   ASSERT_EQ(r.exitCode, 0) << r.output;
   for (const char* s : {"RMS", "MAX", "SYS", "DIAS", "pressure", "flow", "radius change"})
     EXPECT_NE(r.output.find(s), std::string::npos) << s << " in:\n" << r.output;

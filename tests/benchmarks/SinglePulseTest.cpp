@@ -1,5 +1,5 @@
 // Boileau et al. 2015 test 1: the shipped model file against the linear inviscid solution
-// Q(x, t) = Q_in(t − x/c0), P = (ρc0/A0) Q (../shared/benchmarks/boileau2015/single_pulse/).
+// Q(x, t) = Q_in(t − x/c0), P = (ρc0/A0) Q (tests/data/boileau2015/single_pulse/).
 // The model runs at the paper's Δx = 0.1 cm. What remains at that resolution (0.1–0.35 % RMS,
 // growing with x) is mostly physics the linear solution leaves out: the peak travels at
 // u + c(A) > c0 (ΔA/A0 ≈ 5e-4), arriving ≈ 0.8 ms early at 7.5 m. At Δx = 0.5 cm the scheme's
@@ -33,7 +33,7 @@ TEST(SinglePulseBenchmark, MatchesLinearInviscidSolutionWithinOnePercentOfPeak) 
   Capture cap;
   sim.run(m.run.duration, &cap);
 
-  const auto ref = test::readCsv(test::sharedDir() + "/benchmarks/boileau2015/single_pulse/linear_analytic_inviscid.csv");
+  const auto ref = test::readCsv(test::dataDir() + "/boileau2015/single_pulse/linear_analytic_inviscid.csv");
   const auto xs = ref.numbers("x_m"), ts = ref.numbers("t_s"), qs = ref.numbers("Q_ml_per_s"), ps = ref.numbers("P_Pa");
   const std::map<double, std::string> sites = {{2.5, "x2.5"}, {5.0, "x5"}, {7.5, "x7.5"}};
   for (const auto& [x, probe] : sites) {

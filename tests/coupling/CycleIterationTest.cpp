@@ -1,4 +1,4 @@
-// The cycle iteration (paper eq. 25, DESIGN.md §7) against the monolithic time march, and its
+// The cycle iteration (paper eq. 25, docs/numerics.md §7) against the monolithic time march, and its
 // independence of scheduler, interval splitting and thread count.
 #include <gtest/gtest.h>
 
@@ -215,7 +215,7 @@ TEST(CycleIteration, WholeBodyReachesMonolithicPeriodicState) {
   expectAgreement(m, ri.last, rm.last, 0.02);
 }
 
-// The primitive exchange (P and Q in Dirichlet–Neumann fashion, eq. 25 as DESIGN.md words it)
+// The primitive exchange (P and Q in Dirichlet–Neumann fashion, eq. 25 as the paper words it)
 // diverges on the whole body: the aortic valve answers an aortic pressure change with
 // dQ_av/dP ≈ −1/R_valve, the aorta a flow change with dP/dQ ≈ Z_c, and their lagged loop gain
 // Z_c/R_valve ≫ 1. Measured: J 0.35, 0.28, 0.58, 0.38, 0.75, 0.51, 1.18, 0.64, then NaN in

@@ -118,10 +118,10 @@ TEST(WholeBody, PortalSystemFeedsTheLiverFromBothSides) {
 }
 
 TEST(WholeBody, MeanFlowsAgainstLiteratureReferences) {
-  // ../shared/benchmarks/physiology/mean_flows_reference.csv: VERIFIED rows within their SD
+  // data/physiology/mean_flows_reference.csv: VERIFIED rows within their SD
   // range (2 SD), TEXTBOOK values within ±30 %. Thoracic aorta II (vessel 8) is the known
   // exception: see KnownDeviationThoracicAortaIIComesFromTheBedTargets.
-  const auto ref = test::readCsv(test::sharedDir() + "/benchmarks/physiology/mean_flows_reference.csv");
+  const auto ref = test::readCsv(test::sourceDir() + "/data/physiology/mean_flows_reference.csv");
   const int cNo = ref.col("liu_vessel_no"), cV = ref.col("value_ml_per_s"), cSd = ref.col("sd_L_per_min"),
             cSt = ref.col("status"), cQ = ref.col("quantity");
   int checked = 0;

@@ -115,9 +115,10 @@ TEST(HtmlReport, LiteratureFlowsAreReadWithRangesAndSds) {
   EXPECT_NE(missing["note"].get<std::string>().find("not on this machine"), std::string::npos);
 }
 
-TEST(HtmlReport, TheSharedLiteratureFileHasTheFig9Vessels) {
+TEST(HtmlReport, TheRepositorysLiteratureFileHasTheFig9Vessels) {
+  // data/physiology/ is part of the repository: the file must be there, never skipped.
   const std::string f = io::defaultReferenceCsvPath();
-  if (!fs::exists(f)) GTEST_SKIP() << f << " is not on this machine";
+  ASSERT_TRUE(fs::exists(f)) << f;
   const auto r = io::readReferenceFlows(f);
   ASSERT_TRUE(r["available"].get<bool>());
   std::set<std::string> ids;

@@ -1,5 +1,5 @@
 // openBF YAML → hemoloop model (src/model/OpenBFImporter). The two real openBF inputs kept in
-// ../shared/benchmarks/boileau2015 (ADAN56 and the Matthys 37-artery in-vitro network), plus small
+// tests/data/boileau2015 (ADAN56 and the Matthys 37-artery in-vitro network), plus small
 // synthetic YAMLs for the refusals.
 #include <gtest/gtest.h>
 
@@ -19,10 +19,10 @@ using nlohmann::json;
 
 namespace {
 
-std::string adanDir() { return test::sharedDir() + "/benchmarks/boileau2015/adan56"; }
+std::string adanDir() { return test::dataDir() + "/boileau2015/adan56"; }
 std::string adanYaml() { return adanDir() + "/openBF_adan56.yaml"; }
 std::string matthysYaml() {
-  return test::sharedDir() + "/benchmarks/boileau2015/matthys37_invitro/openBF_invitro_model.yaml";
+  return test::dataDir() + "/boileau2015/matthys37_invitro/openBF_invitro_model.yaml";
 }
 
 const json* findById(const json& arr, const std::string& key, const std::string& id) {
@@ -321,7 +321,7 @@ TEST(OpenBFImporter, MatthysInVitroIsRefusedForSpecificReasonsAndConvertsOnceFix
     if (v["outlet"]) v["R2"] = v["R1"].as<double>();  // a placeholder: only the conversion is under test
   }
   // The inlet table by absolute path (the copy lives elsewhere).
-  y["inlet_file"] = test::sharedDir() + "/benchmarks/boileau2015/matthys37_invitro/openBF_invitro_model_inlet.dat";
+  y["inlet_file"] = test::dataDir() + "/boileau2015/matthys37_invitro/openBF_invitro_model_inlet.dat";
   const std::string d = test::scratchDir("openbf_matthys");
   YAML::Emitter out;
   out << y;

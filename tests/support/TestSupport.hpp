@@ -11,7 +11,8 @@
 
 namespace hemoloop::test {
 
-inline std::string sharedDir() { return HEMOLOOP_SHARED_DIR; }
+/// The reference data of the tests (tests/data/README.md says where each file comes from).
+inline std::string dataDir() { return std::string(HEMOLOOP_SOURCE_DIR) + "/tests/data"; }
 inline std::string sourceDir() { return HEMOLOOP_SOURCE_DIR; }
 
 /// A CSV file with '#' comment lines, one header line, numeric or text cells.

@@ -118,6 +118,7 @@ if(HEMOLOOP_FUZZ)
   add_executable(model_loader_fuzzer ${CMAKE_SOURCE_DIR}/fuzz/model_loader_fuzzer.cpp
     ${CMAKE_SOURCE_DIR}/src/model/ModelLoader.cpp ${CMAKE_SOURCE_DIR}/src/model/Waveform.cpp
     ${CMAKE_SOURCE_DIR}/src/model/OpenBFImporter.cpp ${CMAKE_SOURCE_DIR}/src/model/DidYouMean.cpp
+    ${CMAKE_SOURCE_DIR}/src/model/Plausibility.cpp
     ${CMAKE_SOURCE_DIR}/src/physics/TubeLaw.cpp)
   target_include_directories(model_loader_fuzzer PRIVATE ${CMAKE_SOURCE_DIR}/src)
   target_compile_options(model_loader_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)

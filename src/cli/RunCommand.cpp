@@ -22,6 +22,7 @@
 #include "io/JsonFile.hpp"
 #include "io/ProbeCsvWriter.hpp"
 #include "model/ModelLoader.hpp"
+#include "analysis/PlausibleState.hpp"
 
 namespace hemoloop::cli {
 
@@ -60,6 +61,38 @@ class StatsSink final : public coupling::ProbeSink {
   std::vector<Stats> stats;
 };
 
+/// Node updates per simulated second at the initial state: every vessel at its own stable step
+/// (local time stepping) or all at the network's smallest (global).
+double nodeUpdatesPerSecond(const coupling::Network& net, const model::Model& m) {
+  const double dtc = m.numerics.couplingDt, cfl = m.numerics.cfl;
+  const bool local = m.numerics.timeStepping == model::Numerics::TimeStepping::Local;
+  double rateMax = 0, updates = 0;
+  for (const auto& v : net.vessels()) rateMax = std::max(rateMax, v.maxCharacteristicRate());
+  for (const auto& v : net.vessels())
+    updates += v.nodes() * std::ceil(dtc * (local ? v.maxCharacteristicRate() : rateMax) / cfl - 1e-9);
+  return updates / dtc;
+}
+
+/// The cycle's findings a physiologist would reject (analysis/PlausibleState.hpp).
+std::vector<analysis::StateFinding> cycleFindings(const model::Model& m, const coupling::CycleRecord& c) {
+  std::vector<analysis::VesselCycleView> views;
+  double qMax = 0;
+  for (std::size_t v = 0; v < m.vessels.size() && v < c.Q.size(); ++v) {
+    const auto& spec = m.vessels[v];
+    auto area = [&](double f) {
+      const double r = spec.radiusIn + (spec.radiusOut - spec.radiusIn) * f;
+      return M_PI * r * r;
+    };
+    views.push_back({spec.id, c.P[v], c.Q[v], c.A[v], {area(0.0), area(0.5), area(1.0)}});
+    for (const auto& q : c.Q[v]) {
+      double s = 0;
+      for (double x : q) s += x;
+      if (!q.empty()) qMax = std::max(qMax, std::abs(s / static_cast<double>(q.size())));
+    }
+  }
+  return analysis::implausibleStates(c.t, views, 1e-3 * qMax);
+}
+
 std::atomic<bool> gStop{false};
 extern "C" void onStopSignal(int) { gStop.store(true); }
 
@@ -95,15 +128,14 @@ int runCommand(const RunOptions& optIn) {
   const char* stepping = "global";
   try {
     m = model::loadModelFile(file);
-    if (opt.dx) m.numerics.dx = *opt.dx;
-    if (opt.cfl) m.numerics.cfl = *opt.cfl;
+    model::RunOverrides over{opt.dx, opt.cfl, opt.duration, opt.tolerance, opt.cycles, std::nullopt};
     if (!opt.timeStepping.empty())
-      m.numerics.timeStepping =
+      over.timeStepping =
           opt.timeStepping == "local" ? model::Numerics::TimeStepping::Local : model::Numerics::TimeStepping::Global;
+    model::applyRunOverrides(m, over);
     if (m.numerics.timeStepping == model::Numerics::TimeStepping::Local) stepping = "local";
-    if (opt.duration) m.run.duration = *opt.duration;
-    if (opt.tolerance) m.run.tolerance = *opt.tolerance;
-    if (opt.cycles) m.run.cycles = *opt.cycles;
+    if (opt.strict) model::throwIfWarnings(m);
+    if (!m.warnings.empty()) std::cerr << model::formatWarnings(m) << "\n";
   } catch (const model::ModelError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;
@@ -126,6 +158,18 @@ int runCommand(const RunOptions& optIn) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;
   }
+  if (!opt.quiet) {
+    // What the run will cost, before it starts: ~10 ns per node update and core, all in (measured
+    // on the built-in body, README "Performance"); a rough guide, not a promise.
+    constexpr double kSecondsPerNodeUpdate = 1e-8;
+    const double rate = nodeUpdatesPerSecond(sim->network(), m);
+    const double simulated = m.run.period && !opt.duration ? *m.run.period : m.run.duration;
+    std::cerr << fmt::format("  grid: {} nodes (dx <= {:g} mm), {} time stepping: about {:.3g} M node updates per "
+                             "simulated second, roughly {:.2g} s of computing per {} on {} thread{}\n",
+                             sim->network().gridNodes(), m.numerics.dx * 1e3, stepping, rate / 1e6,
+                             rate * simulated * kSecondsPerNodeUpdate / threads,
+                             m.run.period && !opt.duration ? "cycle" : "run", threads, threads == 1 ? "" : "s");
+  }
 
   std::optional<coupling::CycleIteration> iteration;
   if (opt.coupling == "iteration") {
@@ -146,6 +190,7 @@ int runCommand(const RunOptions& optIn) {
   json summary = {{"model", m.name}, {"model_file", fs::absolute(file).string()}, {"coupling", "monolithic"},
                   {"threads", threads}};
   int code = 0;
+  json runWarnings = json::array();  // implausible results, found after the run (analysis/PlausibleState.hpp)
   try {
     io::ProbeCsvWriter csv((fs::path(opt.out) / "probes.csv").string(), names);
     StatsSink stats(csv, names.size());
@@ -210,6 +255,10 @@ int runCommand(const RunOptions& optIn) {
         rep = pr.run;
         for (std::size_t k = 0; k < pr.lastTimes.size(); ++k) stats.sample(pr.lastTimes[k], pr.lastProbes[k]);
         summary.update(periodicSummary(m, pr));
+        for (const auto& f : cycleFindings(m, pr.last)) {
+          runWarnings.push_back({{"vessel", f.vessel}, {"site", f.site}, {"t_s", f.t}, {"message", f.message}});
+          if (!opt.quiet) std::cerr << "  warning: last cycle: " << f.message << "\n";
+        }
         summary["tolerance"] = m.run.tolerance;
         summary["period_s"] = *m.run.period;
         summary["probes_csv_holds"] = "last cycle, t_s from its start";
@@ -256,6 +305,22 @@ int runCommand(const RunOptions& optIn) {
                           {"Q_min_m3_s", s.minQ}, {"Q_max_m3_s", s.maxQ}, {"Q_mean_m3_s", s.sumQ / s.n}};
     }
     summary["probes"] = probes;
+    if (!periodic) {
+      // Fixed-length runs keep no cycle record: the probes' pressure extremes are judged.
+      const analysis::StateLimits lim;
+      for (std::size_t i = 0; i < names.size(); ++i) {
+        const auto& st = stats.stats[i];
+        if (st.n == 0 || (st.minP >= lim.pMinPa && st.maxP <= lim.pMaxPa)) continue;
+        const std::string msg = fmt::format("probe '{}': P from {:.0f} to {:.0f} mmHg, outside {:g} to {:g} mmHg", names[i],
+                                            st.minP / 133.322, st.maxP / 133.322, lim.pMinPa / 133.322, lim.pMaxPa / 133.322);
+        runWarnings.push_back({{"probe", names[i]}, {"message", msg}});
+        if (!opt.quiet) std::cerr << "  warning: " << msg << "\n";
+      }
+    }
+    summary["warnings"] = runWarnings;
+    json modelWarnings = json::array();
+    for (const auto& w : m.warnings) modelWarnings.push_back({{"path", w.path}, {"message", w.message}});
+    summary["model_warnings"] = modelWarnings;
     if (iteration) summary["simulated_seconds"] = iteration->iterations() * iteration->period();
     if (!m.metadata.is_null()) summary["metadata"] = m.metadata;
     io::writeJsonAtomically((fs::path(opt.out) / "summary.json").string(), summary);

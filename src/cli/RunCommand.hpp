@@ -14,6 +14,7 @@ struct RunOptions {
   std::string timeStepping;  ///< "global" or "local" overrides numerics.time_stepping; empty = the model's
   std::optional<int> cycles;
   bool quiet = false;
+  bool strict = false;  ///< plausibility warnings are errors
   int checkpointEvery = 1;  ///< periodic runs: checkpoint every N cycles into DIR (0: never)
   std::string resume;       ///< continue the run whose checkpoint is in this directory
   double relaxation = 1.0;  ///< --coupling iteration: under-relaxation ω of the exchanged series

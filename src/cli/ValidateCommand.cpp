@@ -8,11 +8,13 @@
 
 namespace hemoloop::cli {
 
-int validateCommand(const std::vector<std::string>& files) {
+int validateCommand(const std::vector<std::string>& files, bool strict) {
   int bad = 0;
   for (const auto& f : files) {
     try {
       const auto m = model::loadModelFile(f);
+      if (strict) model::throwIfWarnings(m);
+      if (!m.warnings.empty()) std::cout << model::formatWarnings(m) << "\n";
       coupling::Simulation sim(m);  // grid, stable step, forced-step check
       const auto lim = sim.network().stableStep(m.numerics.cfl);
       std::cout << fmt::format("{}: valid: {} vessels, {} junctions, {} beds, {}, {} boundaries, {} probes; {} grid nodes, "

@@ -5,7 +5,8 @@
 
 namespace hemoloop::cli {
 
-/// Prints each file's verdict (all errors at once); exit code 0 if every file is valid, else 1.
-int validateCommand(const std::vector<std::string>& files);
+/// Prints each file's verdict (all errors at once, then the plausibility warnings); exit code 0
+/// if every file is valid, else 1. `strict`: a warning makes the file invalid.
+int validateCommand(const std::vector<std::string>& files, bool strict = false);
 
 }  // namespace hemoloop::cli

@@ -47,6 +47,12 @@ static int mainImpl(int argc, char** argv) {
                   "iteration: iterations, default max(run.cycles, 300)).")
       ->check(CLI::PositiveNumber);
   run->add_flag("-q,--quiet", ro.quiet, "No progress line on stderr.");
+  run->add_option("--tol", ro.tolerance,
+                  "Periodic run: stop when the cycle-to-cycle change J (the paper's eq. 26) is below this\n"
+                  "(default: the model's run.tolerance; the paper and the built-in model use 0.05).");
+  run->add_flag("--strict", ro.strict,
+                "Refuse the model if any value is outside its plausible range for the human circulation\n"
+                "(without it those are warnings; a model widens a range in its \"plausibility\" block).");
   run->add_option("--checkpoint-every", ro.checkpointEvery,
                   "Periodic runs: write DIR/checkpoint.bin (+ .json) every N cycles, atomically (0: never). SIGINT and\n"
                   "SIGTERM also leave a checkpoint of the last whole cycle.")
@@ -107,6 +113,8 @@ static int mainImpl(int argc, char** argv) {
                                  "Check model files without running them: every error at once (file, JSON path, vessel or\n"
                                  "element, value, accepted range), then the grid and the stable time step. Exit 0 if all are valid.");
   val->add_option("models", validateFiles, "model files (.json, or openBF .yaml)")->required();
+  bool validateStrict = false;
+  val->add_flag("--strict", validateStrict, "A value outside its plausible range makes the file invalid (default: a warning).");
 
   auto* cmp = app.add_subcommand("compare",
                                  "Error measures of one probe of a probes.csv against a reference CSV (Xiao et al. 2014 /\n"
@@ -137,7 +145,7 @@ static int mainImpl(int argc, char** argv) {
   if (run->parsed()) return hemoloop::cli::runCommand(ro);
   if (scl->parsed()) return hemoloop::cli::scalingCommand(so);
   if (cmp->parsed()) return hemoloop::cli::compareCommand(co);
-  if (val->parsed()) return hemoloop::cli::validateCommand(validateFiles);
+  if (val->parsed()) return hemoloop::cli::validateCommand(validateFiles, validateStrict);
   if (rep->parsed()) return hemoloop::cli::reportCommand(reportDir, reportQuiet);
   if (bf->parsed()) {
     hemoloop::model::OpenBFImportOptions opt;

@@ -134,6 +134,12 @@ struct RunSpec {
   double outputInterval = 5e-4; ///< probe sampling [s]
 };
 
+/// A problem found in a model file: an error, or a warning (a plausibility check).
+struct ModelIssue {
+  std::string path;     ///< JSON pointer, e.g. /vessels/3/length
+  std::string message;  ///< what is wrong, with the value and the accepted range
+};
+
 struct Model {
   std::string name;
   std::string file;  ///< where it was loaded from (for messages)
@@ -149,6 +155,8 @@ struct Model {
   std::vector<ProbeSpec> probes;
   nlohmann::json layout;    ///< schematic 2D coordinates for drawing (not used by the solver)
   nlohmann::json metadata;  ///< free-form (sources, notes), carried into the summary
+  /// Values outside their plausible range (model/Plausibility.hpp): the model runs, the user is told.
+  std::vector<ModelIssue> warnings;
 
   int vesselIndex(const std::string& id) const {
     for (std::size_t i = 0; i < vessels.size(); ++i)

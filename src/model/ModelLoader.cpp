@@ -59,6 +59,20 @@ struct Diagnostics {
   /// reported again (their own errors already are).
   std::set<std::string> brokenVessels;
   void error(const std::string& path, std::string msg) { issues.push_back({path, std::move(msg)}); }
+  // Plausibility (model/Plausibility.hpp): judged in the file's units, against the table and the
+  // model's own widened ranges.
+  UnitSystem units;
+  PlausibilityPolicy policy;
+  std::vector<ModelIssue> warnings;
+  void judge(const std::string& path, const std::string& what, const char* quantity, double fileValue) {
+    const QuantityRange* q = findQuantity(quantity);
+    if (!q) throw std::logic_error(std::string("no plausible range for ") + quantity);
+    const auto p = model::judge(*q, fileValue, units, policy);
+    if (p.verdict == Plausibility::Verdict::Plausible) return;
+    std::string msg = (what.empty() ? "" : what + ": ") + p.message;
+    if (p.verdict == Plausibility::Verdict::Absurd) error(path, std::move(msg));
+    else warnings.push_back({path, std::move(msg)});
+  }
 };
 
 /// A JSON object being read: remembers which keys were used so unknown ones can be reported.
@@ -91,8 +105,10 @@ class Obj {
     }
     return &*it;
   }
+  /// `quantity`: the plausibility table's kind (nullptr: not a physical quantity). A 0 that the
+  /// hard range allows means "element absent" (R1 = 0, L = 0, V0 = 0) and is not judged.
   std::optional<double> number(const std::string& k, bool required, Range r, double toSI = 1.0,
-                               const char* unit = "") {
+                               const char* unit = "", const char* quantity = nullptr) {
     const json* v = get(k, required, "a number");
     if (!v) return std::nullopt;
     if (!v->is_number()) {
@@ -107,6 +123,7 @@ class Obj {
                                        *unit ? fmt::format("[{}] ", unit) : "", r.text()));
       return std::nullopt;
     }
+    if (quantity && x != 0.0) d_.judge(keyPath(k), what_, quantity, x);
     return x * toSI;
   }
   std::optional<std::string> string(const std::string& k, bool required, const std::vector<std::string>& allowed = {}) {
@@ -205,6 +222,41 @@ Units readUnits(Obj& root, Diagnostics& d) {
   return u;
 }
 
+/// "plausibility": {"reason": "...", "off": true} or {"reason": "...", "ranges": {"vessel_length": [lo, hi]}}
+/// (SI, the table's units). A model that leaves the human range says why.
+PlausibilityPolicy readPlausibilityPolicy(const json& j, Diagnostics& d) {
+  PlausibilityPolicy p;
+  Obj o(j, "/plausibility", "plausibility", d);
+  if (!o.ok()) return p;
+  auto reason = o.string("reason", true);
+  p.reason = reason.value_or("");
+  if (reason && reason->find_first_not_of(" \t") == std::string::npos)
+    d.error("/plausibility/reason", "plausibility: 'reason' must say why this model leaves the human ranges");
+  p.off = o.boolean("off").value_or(false);
+  if (const json* rs = o.object("ranges", false)) {
+    std::vector<std::string> names;
+    for (const auto& q : quantityRanges()) names.push_back(q.name);
+    for (auto it = rs->begin(); it != rs->end(); ++it) {
+      const std::string path = "/plausibility/ranges/" + it.key();
+      const QuantityRange* q = findQuantity(it.key());
+      if (!q) {
+        d.error(path, fmt::format("plausibility: unknown quantity '{}'{}; known: {}", it.key(), didYouMean(it.key(), names),
+                                  Obj::join(names)));
+        continue;
+      }
+      const json& r = it.value();
+      if (!r.is_array() || r.size() != 2 || !r[0].is_number() || !r[1].is_number() ||
+          !(r[0].get<double>() <= r[1].get<double>())) {
+        d.error(path, fmt::format("plausibility: '{}' must be [low, high] in {}, got {}", it.key(), q->siUnit, valueText(r)));
+        continue;
+      }
+      p.widened[it.key()] = {r[0].get<double>(), r[1].get<double>()};
+    }
+  }
+  o.finish();
+  return p;
+}
+
 std::optional<Waveform> readWaveform(const json& j, const std::string& path, const std::string& what, double toSI,
                                      Diagnostics& d) {
   Obj o(j, path, what, d);
@@ -275,6 +327,21 @@ std::optional<Waveform> readWaveform(const json& j, const std::string& path, con
   return w;
 }
 
+/// A prescribed signal is judged by its extremes over one period (or the first 2 s).
+void judgeWaveform(const Waveform& w, double toSI, const std::string& path, const std::string& what, const char* quantity,
+                   Diagnostics& d) {
+  const double span = w.period() > 0 ? w.period() : 2.0;
+  constexpr int kSamples = 2000;
+  double lo = INFINITY, hi = -INFINITY;
+  for (int k = 0; k <= kSamples; ++k) {
+    const double v = w(span * k / kSamples) / toSI;
+    lo = std::min(lo, v), hi = std::max(hi, v);
+  }
+  const std::size_t before = d.warnings.size() + d.issues.size();
+  d.judge(path, what + " (largest value)", quantity, hi);
+  if (d.warnings.size() + d.issues.size() == before) d.judge(path, what + " (smallest value)", quantity, lo);
+}
+
 void readVessel(const json& j, std::size_t idx, const Units& u, Model& m, Diagnostics& d) {
   const std::string path = fmt::format("/vessels/{}", idx);
   std::string what = fmt::format("vessel #{}", idx);
@@ -288,15 +355,15 @@ void readVessel(const json& j, std::size_t idx, const Units& u, Model& m, Diagno
   auto id = o.string("id", true);
   auto name = o.string("name", false);
   auto law = o.string("law", true, {"artery", "vein", "portal"});
-  auto length = o.number("length", true, Range::positive(), u.length, L.c_str());
+  auto length = o.number("length", true, Range::positive(), u.length, L.c_str(), "vessel_length");
   std::optional<double> rin, rout;
   if (o.has("radius")) {
-    rin = rout = o.number("radius", true, Range::positive(), u.length, L.c_str());
+    rin = rout = o.number("radius", true, Range::positive(), u.length, L.c_str(), "radius");
     if (o.has("radius_in") || o.has("radius_out"))
       d.error(path, fmt::format("{}: give either 'radius' or 'radius_in' and 'radius_out', not both", what));
   } else {
-    rin = o.number("radius_in", true, Range::positive(), u.length, L.c_str());
-    rout = o.number("radius_out", true, Range::positive(), u.length, L.c_str());
+    rin = o.number("radius_in", true, Range::positive(), u.length, L.c_str(), "radius");
+    rout = o.number("radius_out", true, Range::positive(), u.length, L.c_str(), "radius");
   }
   const bool hasC = o.has("wave_speed");
   const bool hasE = o.has("young_modulus") || o.has("wall_thickness");
@@ -305,14 +372,14 @@ void readVessel(const json& j, std::size_t idx, const Units& u, Model& m, Diagno
   else if (!hasC && !hasE)
     d.error(path, fmt::format("{}: missing stiffness: give 'wave_speed' [{}/s] or 'young_modulus' [{}] and "
                               "'wall_thickness' [{}]", what, L, P, L));
-  if (hasC) v.waveSpeed = o.number("wave_speed", true, Range::positive(), u.length, (L + "/s").c_str());
+  if (hasC) v.waveSpeed = o.number("wave_speed", true, Range::positive(), u.length, (L + "/s").c_str(), "wave_speed");
   if (hasE) {
-    v.youngModulus = o.number("young_modulus", true, Range::positive(), u.pressure, P.c_str());
-    v.wallThickness = o.number("wall_thickness", true, Range::positive(), u.length, L.c_str());
+    v.youngModulus = o.number("young_modulus", true, Range::positive(), u.pressure, P.c_str(), "young_modulus");
+    v.wallThickness = o.number("wall_thickness", true, Range::positive(), u.length, L.c_str(), "wall_thickness");
   }
   auto zeta = o.number("zeta", false, Range::nonNegative());
-  auto P0 = o.number("P0", false, Range::any(), u.pressure, P.c_str());
-  auto q0 = o.number("initial_flow", false, Range::any(), u.flow(), (L + "^3/s").c_str());
+  auto P0 = o.number("P0", false, Range::any(), u.pressure, P.c_str(), "pressure");
+  auto q0 = o.number("initial_flow", false, Range::any(), u.flow(), (L + "^3/s").c_str(), "flow");
   auto sqrtA = o.boolean("friction_sqrt_area");
   o.finish();
   const bool stiffOk = (hasC && v.waveSpeed) || (hasE && v.youngModulus && v.wallThickness);
@@ -371,6 +438,7 @@ void readBoundary(const json& j, std::size_t idx, const Units& u, Model& m, Diag
     b.kind = BoundarySpec::Kind::Flow;
     const json* w = o.get("flow", true, "a waveform object");
     auto wf = w ? readWaveform(*w, path + "/flow", what, u.flow(), d) : std::nullopt;
+    if (wf) judgeWaveform(*wf, u.flow(), path + "/flow", what, "flow", d);
     b.conservative = o.boolean("conservative").value_or(false);
     good = good && wf.has_value();
     if (wf) b.signal = *wf;
@@ -382,6 +450,7 @@ void readBoundary(const json& j, std::size_t idx, const Units& u, Model& m, Diag
     b.kind = BoundarySpec::Kind::Pressure;
     const json* w = o.get("pressure", true, "a waveform object");
     auto wf = w ? readWaveform(*w, path + "/pressure", what, u.pressure, d) : std::nullopt;
+    if (wf) judgeWaveform(*wf, u.pressure, path + "/pressure", what, "pressure", d);
     good = good && wf.has_value();
     if (wf) b.signal = *wf;
   } else if (type && *type == "non_reflecting") {
@@ -389,11 +458,11 @@ void readBoundary(const json& j, std::size_t idx, const Units& u, Model& m, Diag
   } else if (type && *type == "windkessel3") {
     b.kind = BoundarySpec::Kind::Windkessel3;
     const std::string R = u.pressureName + "*s/" + u.lengthName + "^3", C = u.lengthName + "^3/" + u.pressureName;
-    auto R1 = o.number("R1", true, Range::nonNegative(), u.resistance(), R.c_str());
-    auto R2 = o.number("R2", true, Range::positive(), u.resistance(), R.c_str());
-    auto Cc = o.number("C", true, Range::positive(), u.compliance(), C.c_str());
-    auto Pout = o.number("P_out", false, Range::any(), u.pressure, u.pressureName.c_str());
-    auto Pc = o.number("P_c_init", false, Range::any(), u.pressure, u.pressureName.c_str());
+    auto R1 = o.number("R1", true, Range::nonNegative(), u.resistance(), R.c_str(), "resistance");
+    auto R2 = o.number("R2", true, Range::positive(), u.resistance(), R.c_str(), "resistance");
+    auto Cc = o.number("C", true, Range::positive(), u.compliance(), C.c_str(), "compliance");
+    auto Pout = o.number("P_out", false, Range::any(), u.pressure, u.pressureName.c_str(), "pressure");
+    auto Pc = o.number("P_c_init", false, Range::any(), u.pressure, u.pressureName.c_str(), "pressure");
     good = good && R1 && R2 && Cc;
     if (good) {
       b.R1 = *R1, b.R2 = *R2, b.C = *Cc, b.Pout = Pout.value_or(0.0);
@@ -449,6 +518,18 @@ void readJunction(const json& j, std::size_t idx, Model& m, Diagnostics& d) {
     d.error(path, fmt::format("{}: a junction joins 2 to 4 vessel ends, got {}", what, js.ends.size()));
     return;
   }
+  for (std::size_t a = 0; a < js.ends.size(); ++a)
+    for (std::size_t b = a + 1; b < js.ends.size(); ++b)
+      if (js.ends[a].vessel == js.ends[b].vessel) {
+        d.error(path, fmt::format("{}: joins vessel '{}' to itself ({} and {}): a loop with no way in or out", what,
+                                  m.vessels[js.ends[a].vessel].id, endName(js.ends[a].end), endName(js.ends[b].end)));
+        return;
+      }
+  for (const auto& other : m.junctions)
+    if (other.id == js.id) {
+      d.error(path + "/id", fmt::format("{}: duplicate junction id '{}'", what, js.id));
+      return;
+    }
   const auto outlets = std::count_if(js.ends.begin(), js.ends.end(), [](const EndRef& e) { return e.end == End::Outlet; });
   if (outlets == 0 || outlets == static_cast<long>(js.ends.size())) {
     d.error(path, fmt::format("{}: every vessel meets it with its {}; blood must come in through at least one outlet "
@@ -472,7 +553,7 @@ void readBed(const json& j, std::size_t idx, const Units& u, Model& m, Diagnosti
   b.name = o.string("name", false).value_or(b.id);
   auto art = o.string("artery", true);
   auto vein = o.string("vein", true);
-  b.Rin = o.number("R_in", false, Range::nonNegative(), u.resistance(), R.c_str()).value_or(0.0);
+  b.Rin = o.number("R_in", false, Range::nonNegative(), u.resistance(), R.c_str(), "resistance").value_or(0.0);
   bool good = !b.id.empty();
   for (const std::string ref : {"artery", "vein"}) {
     const auto& id = ref == "artery" ? art : vein;
@@ -489,10 +570,10 @@ void readBed(const json& j, std::size_t idx, const Units& u, Model& m, Diagnosti
     const json* cj = o.object(names[k], true);
     if (!cj) { good = false; continue; }
     Obj co(*cj, path + "/" + names[k], what + " " + names[k], d);
-    auto r = co.number("R", true, Range::positive(), u.resistance(), R.c_str());
-    auto l = co.number("L", false, Range::nonNegative(), u.inertance(), L.c_str());
-    auto c = co.number("C", true, Range::positive(), u.compliance(), C.c_str());
-    auto p = co.number("P_init", false, Range::any(), u.pressure, u.pressureName.c_str());
+    auto r = co.number("R", true, Range::positive(), u.resistance(), R.c_str(), "resistance");
+    auto l = co.number("L", false, Range::nonNegative(), u.inertance(), L.c_str(), "inertance");
+    auto c = co.number("C", true, Range::positive(), u.compliance(), C.c_str(), "compliance");
+    auto p = co.number("P_init", false, Range::any(), u.pressure, u.pressureName.c_str(), "pressure");
     co.finish();
     if (!r || !c) { good = false; continue; }
     b.c[k] = {*r, l.value_or(0.0), *c, p.value_or(0.0)};
@@ -503,6 +584,11 @@ void readBed(const json& j, std::size_t idx, const Units& u, Model& m, Diagnosti
   // Unset initial pressures start at the rest pressure of the vessel on that side.
   for (int k = 0; k < 3; ++k)
     if (!pinit[k]) b.c[k].Pinit = k < 2 ? m.vessels[b.artery].P0 : m.vessels[b.vein].P0;
+  for (const auto& other : m.beds)
+    if (other.id == b.id) {
+      d.error(path + "/id", fmt::format("{}: duplicate bed id '{}'", what, b.id));
+      return;
+    }
   m.beds.push_back(std::move(b));
 }
 
@@ -551,11 +637,11 @@ void readHeart(const json& j, const Units& u, Model& m, Diagnostics& d) {
       const json* cj = co.object(chamberNames[c], true);
       if (!cj) { good = false; continue; }
       Obj ch(*cj, std::string("/heart/chambers/") + chamberNames[c], std::string("heart chamber ") + chamberNames[c], d);
-      auto ea = ch.number("E_A", true, Range::nonNegative(), u.elastance(), E.c_str());
-      auto eb = ch.number("E_B", true, Range::positive(), u.elastance(), E.c_str());
-      auto v0 = ch.number("V0", false, Range::nonNegative(), u.volume(), V.c_str());
-      auto sv = ch.number("S_v", false, Range::nonNegative(), u.resistance(), R.c_str());
-      auto vi = ch.number("V_init", true, Range::positive(), u.volume(), V.c_str());
+      auto ea = ch.number("E_A", true, Range::nonNegative(), u.elastance(), E.c_str(), "elastance");
+      auto eb = ch.number("E_B", true, Range::positive(), u.elastance(), E.c_str(), "elastance");
+      auto v0 = ch.number("V0", false, Range::nonNegative(), u.volume(), V.c_str(), "volume");
+      auto sv = ch.number("S_v", false, Range::nonNegative(), u.resistance(), R.c_str(), "resistance");
+      auto vi = ch.number("V_init", true, Range::positive(), u.volume(), V.c_str(), "volume");
       ch.finish();
       if (!ea || !eb || !vi) { good = false; continue; }
       h.chambers[c] = {*ea, *eb, v0.value_or(0.0), sv.value_or(0.0), *vi};
@@ -569,9 +655,9 @@ void readHeart(const json& j, const Units& u, Model& m, Diagnostics& d) {
       const json* vj = vo.object(valveNames[v], true);
       if (!vj) { good = false; continue; }
       Obj va(*vj, std::string("/heart/valves/") + valveNames[v], std::string(valveNames[v]) + " valve", d);
-      auto r = va.number("R", true, Range::nonNegative(), u.resistance(), R.c_str());
-      auto b = va.number("B", false, Range::nonNegative(), u.pressure / (u.flow() * u.flow()), B.c_str());
-      auto l = va.number("L", true, Range::positive(), u.inertance(), L.c_str());
+      auto r = va.number("R", true, Range::nonNegative(), u.resistance(), R.c_str(), "resistance");
+      auto b = va.number("B", false, Range::nonNegative(), u.pressure / (u.flow() * u.flow()), B.c_str(), "valve_bernoulli");
+      auto l = va.number("L", true, Range::positive(), u.inertance(), L.c_str(), "inertance");
       va.finish();
       if (!r || !l) { good = false; continue; }
       h.valves[v] = {*r, b.value_or(0.0), *l};
@@ -584,8 +670,8 @@ void readHeart(const json& j, const Units& u, Model& m, Diagnostics& d) {
       for (std::size_t k = 0; k < cs->size(); ++k) {
         Obj co((*cs)[k], fmt::format("/heart/pulmonary/compartments/{}", k), fmt::format("pulmonary compartment #{}", k), d);
         auto id = co.string("id", true);
-        auto c = co.number("C", true, Range::positive(), u.compliance(), C.c_str());
-        auto p = co.number("P_init", false, Range::any(), u.pressure, u.pressureName.c_str());
+        auto c = co.number("C", true, Range::positive(), u.compliance(), C.c_str(), "compliance");
+        auto p = co.number("P_init", false, Range::any(), u.pressure, u.pressureName.c_str(), "pressure");
         co.finish();
         if (!id || !c) { good = false; continue; }
         h.compartments.push_back({*id, *c, p.value_or(0.0)});
@@ -604,8 +690,8 @@ void readHeart(const json& j, const Units& u, Model& m, Diagnostics& d) {
         Obj lo((*ls)[k], path, fmt::format("pulmonary link #{}", k), d);
         auto from = lo.string("from", true);
         auto to = lo.string("to", true);
-        auto r = lo.number("R", true, Range::positive(), u.resistance(), R.c_str());
-        auto l = lo.number("L", false, Range::nonNegative(), u.inertance(), L.c_str());
+        auto r = lo.number("R", true, Range::positive(), u.resistance(), R.c_str(), "resistance");
+        auto l = lo.number("L", false, Range::nonNegative(), u.inertance(), L.c_str(), "inertance");
         lo.finish();
         if (!from || !to || !r) { good = false; continue; }
         model::HeartSpec::Link link{compIndex(*from), *to == "la" ? -1 : compIndex(*to), *r, l.value_or(0.0)};
@@ -705,6 +791,91 @@ void readProbe(const json& j, std::size_t idx, const Units& u, Model& m, Diagnos
   m.probes.push_back({*name, vi, std::min(xx, L)});
 }
 
+/// Something must move the blood: the heart, a prescribed flow or pressure, a Windkessel's
+/// outflow pressure. A model without any is at rest for ever; asking it for a periodic state
+/// (run.period_s) is an error, a fixed-length run of it a warning (a rest-state check is legal).
+void checkDriven(const Model& m, Diagnostics& d) {
+  if (m.heart) return;
+  for (const auto& b : m.boundaries) {
+    if (b.kind == BoundarySpec::Kind::Pressure) return;
+    if (b.kind == BoundarySpec::Kind::Windkessel3 && b.Pout != 0.0) return;
+    if (b.kind == BoundarySpec::Kind::Flow && !(b.signal.kind() == Waveform::Kind::Constant && b.signal(0.0) == 0.0))
+      return;
+  }
+  bool moving = false;
+  for (const auto& v : m.vessels) moving = moving || v.initialFlow != 0.0;
+  const std::string msg = fmt::format(
+      "nothing drives the flow: no heart, no prescribed flow or pressure, no Windkessel outflow pressure{}",
+      moving ? " (the initial flows only decay)" : " (the model stays at rest)");
+  if (m.run.period) d.error("/run/period_s", msg + "; a periodic run of it cannot mean anything");
+  else d.warnings.push_back({"/boundaries", msg});
+}
+
+/// The checks a command-line override can invalidate (docs: ModelLoader.hpp, checkRunSettings).
+void checkRunSettingsInto(const Model& m, Diagnostics& d) {
+  const double dtc = m.numerics.couplingDt;
+  const double k = m.run.outputInterval / dtc;
+  if (std::abs(k - std::round(k)) > 1e-9 * k || std::round(k) < 1)
+    d.error("/run/output_interval_s", fmt::format("output_interval_s = {:g} s must be a whole multiple of "
+                                                  "numerics.coupling_dt_s = {:g} s", m.run.outputInterval, dtc));
+  if (m.numerics.timeStep) {
+    const double n = dtc / *m.numerics.timeStep;
+    if (std::abs(n - std::round(n)) > 1e-9 * n || std::round(n) < 1)
+      d.error("/numerics/time_step_s", fmt::format("time_step_s = {:g} s must divide coupling_dt_s = {:g} s into a "
+                                                   "whole number of steps", *m.numerics.timeStep, dtc));
+  }
+  for (std::size_t i = 0; i < m.vessels.size(); ++i) {
+    const auto& v = m.vessels[i];
+    if (m.numerics.dx > v.length)
+      d.error("/numerics/dx", fmt::format("dx = {:g} m is longer than vessel '{}' ({:g} m): the grid cannot resolve it "
+                                          "(check the units block; dx is in its length unit)", m.numerics.dx, v.id, v.length));
+    if (v.length < m.numerics.minCells * 1e-6)
+      d.error(fmt::format("/vessels/{}/length", i), fmt::format("vessel '{}': length {:g} m is too short to hold {} cells",
+                                                               v.id, v.length, m.numerics.minCells));
+  }
+  if (m.run.period) {
+    const double T = *m.run.period, n = T / dtc;
+    if (!(n >= 10))
+      d.error("/run/period_s", fmt::format("period_s = {:g} s holds {:g} coupling steps of {:g} s: a cycle needs at least 10",
+                                           T, n, dtc));
+    else if (std::abs(n - std::round(n)) > 1e-9 * n)
+      d.error("/run/period_s", fmt::format("period_s = {:g} s is {:.4f} coupling steps of {:g} s: a cycle must be a whole "
+                                           "number of them (e.g. {:g} or {:g} s), or every cycle is cut at a different "
+                                           "phase and the run never becomes periodic",
+                                           T, n, dtc, std::floor(n) * dtc, std::ceil(n) * dtc));
+    for (std::size_t i = 0; i < m.boundaries.size(); ++i) {
+      const auto& b = m.boundaries[i];
+      const bool signal = b.kind == BoundarySpec::Kind::Flow || b.kind == BoundarySpec::Kind::Pressure;
+      const double Tw = signal ? b.signal.period() : 0.0;
+      if (Tw <= 0) continue;
+      const double k = T / Tw;
+      if (std::round(k) < 1 || std::abs(k - std::round(k)) > 1e-9 * k)
+        d.error(fmt::format("/boundaries/{}", i),
+                fmt::format("boundary at vessel '{}' {}: its waveform repeats every {:g} s, which does not divide "
+                            "run.period_s = {:g} s: the run can have no periodic state",
+                            m.vessels[b.at.vessel].id, endName(b.at.end), Tw, T));
+    }
+  }
+  if (!(m.run.duration >= dtc))
+    d.error("/run/duration_s", fmt::format("run duration = {:g} s is shorter than one coupling step ({:g} s): nothing "
+                                           "would be computed", m.run.duration, dtc));
+  // The grid asked for is the grid that runs: never a silently coarser one.
+  double nodes = 0;
+  for (std::size_t i = 0; i < m.vessels.size(); ++i) {
+    const auto& v = m.vessels[i];
+    const double cells = std::max<double>(m.numerics.minCells, std::ceil(v.length / m.numerics.dx - 1e-9));
+    nodes += cells + 1;
+    if (!(cells <= kMaxCellsPerVessel))
+      d.error(fmt::format("/vessels/{}/length", i),
+              fmt::format("vessel '{}': {:g} m at dx = {:g} m needs {:.3g} cells, more than the limit of {:g} per vessel "
+                          "(check the length and the units block)", v.id, v.length, m.numerics.dx, cells, kMaxCellsPerVessel));
+  }
+  if (!(nodes <= kMaxGridNodes))
+    d.error("/numerics/dx", fmt::format("dx = {:g} m makes a grid of {:.3g} nodes, more than the limit of {:g} "
+                                        "(about {:.0f} MB of state; the built-in body has 15,000 at 1 mm)",
+                                        m.numerics.dx, nodes, kMaxGridNodes, nodes * 150 / 1e6));
+}
+
 /// Topology: every vessel end attached exactly once.
 void checkAttachments(const Model& m, Diagnostics& d) {
   std::map<std::pair<int, int>, std::vector<std::string>> users;
@@ -738,6 +909,55 @@ void checkAttachments(const Model& m, Diagnostics& d) {
 }
 
 }  // namespace
+
+void checkRunSettings(const Model& m) {
+  Diagnostics d;
+  checkRunSettingsInto(m, d);
+  if (!d.issues.empty()) throw ModelError(m.file, d.issues);
+}
+
+void applyRunOverrides(Model& m, const RunOverrides& o) {
+  Diagnostics d;  // SI units, the table's ranges: an option is not covered by a file's widening
+  auto judged = [&](const char* option, const char* quantity, const std::optional<double>& v) {
+    if (v) d.judge(option, "", quantity, *v);
+  };
+  judged("--dx", "grid_spacing", o.dx);
+  judged("--duration", "duration", o.duration);
+  // (Non-finite values are already refused as absurd.)
+  if (o.dx && std::isfinite(*o.dx) && !(*o.dx > 0)) d.error("--dx", fmt::format("--dx = {:g} m must be > 0", *o.dx));
+  if (o.duration && std::isfinite(*o.duration) && !(*o.duration > 0))
+    d.error("--duration", fmt::format("--duration = {:g} s must be > 0", *o.duration));
+  if (o.cfl && !(*o.cfl > 0 && *o.cfl <= 1)) d.error("--cfl", fmt::format("--cfl = {:g} must be in (0, 1]", *o.cfl));
+  if (o.tolerance && !(*o.tolerance > 0 && *o.tolerance < 1e3))
+    d.error("--tol", fmt::format("--tol = {:g} must be > 0 (and finite): the cycle-to-cycle change J is a relative "
+                                 "measure, the paper stops at 0.05", *o.tolerance));
+  if (o.cycles && !(*o.cycles >= 1 && *o.cycles <= 100000))
+    d.error("--cycles", fmt::format("--cycles = {} must be in [1, 100000]", *o.cycles));
+  if (!d.issues.empty()) throw ModelError(m.file, d.issues);
+  if (o.dx) m.numerics.dx = *o.dx;
+  if (o.cfl) m.numerics.cfl = *o.cfl;
+  if (o.duration) m.run.duration = *o.duration;
+  if (o.tolerance) m.run.tolerance = *o.tolerance;
+  if (o.cycles) m.run.cycles = *o.cycles;
+  if (o.timeStepping) m.numerics.timeStepping = *o.timeStepping;
+  checkRunSettingsInto(m, d);
+  if (!d.issues.empty()) throw ModelError(m.file, d.issues);
+  m.warnings.insert(m.warnings.end(), d.warnings.begin(), d.warnings.end());
+}
+
+void throwIfWarnings(const Model& m) {
+  if (m.warnings.empty()) return;
+  std::vector<ModelIssue> issues = m.warnings;
+  for (auto& i : issues) i.message += " (--strict makes this an error)";
+  throw ModelError(m.file, issues);
+}
+
+std::string formatWarnings(const Model& m) {
+  if (m.warnings.empty()) return {};
+  std::string s = fmt::format("{}: {} warning{}", m.file, m.warnings.size(), m.warnings.size() == 1 ? "" : "s");
+  for (const auto& w : m.warnings) s += fmt::format("\n  warning: {}: {}: {}", m.file, w.path.empty() ? "/" : w.path, w.message);
+  return s;
+}
 
 ModelError::ModelError(std::string file, std::vector<ModelIssue> issues)
     : std::runtime_error(formatIssues(file, issues)), file_(std::move(file)), issues_(std::move(issues)) {}
@@ -774,19 +994,27 @@ Model loadModel(const json& doc, const std::string& file) {
   m.description = root.string("description", false).value_or("");
   if (const json* md = root.get("metadata", false, "an object")) m.metadata = *md;
   const Units u = readUnits(root, d);
+  d.units = u;
+  if (const json* pj = root.object("plausibility", false)) d.policy = readPlausibilityPolicy(*pj, d);
 
   if (const json* b = root.object("blood", false)) {
     Obj o(*b, "/blood", "blood", d);
-    if (auto x = o.number("density_kg_m3", false, Range::positive())) m.blood.density = *x;
-    if (auto x = o.number("viscosity_Pa_s", false, Range::nonNegative())) m.blood.viscosity = *x;
+    if (auto x = o.number("density_kg_m3", false, Range::positive(), 1.0, "kg/m^3", "density")) m.blood.density = *x;
+    if (o.has("viscosity_Pa_s")) {
+      // An inviscid model (viscosity 0) is judged too: no blood is inviscid.
+      if (auto x = o.number("viscosity_Pa_s", false, Range::nonNegative(), 1.0, "Pa*s")) {
+        m.blood.viscosity = *x;
+        d.judge("/blood/viscosity_Pa_s", "blood", "viscosity", *x);
+      }
+    }
     o.finish();
   }
   if (const json* n = root.object("numerics", false)) {
     Obj o(*n, "/numerics", "numerics", d);
-    if (auto x = o.number("dx", false, Range::positive(), u.length, u.lengthName.c_str())) m.numerics.dx = *x;
+    if (auto x = o.number("dx", false, Range::positive(), u.length, u.lengthName.c_str(), "grid_spacing")) m.numerics.dx = *x;
     if (auto x = o.integer("min_cells", false, 2, 1000000)) m.numerics.minCells = *x;
     if (auto x = o.number("cfl", false, Range{0.0, 1.0, true, false})) m.numerics.cfl = *x;
-    if (auto x = o.number("coupling_dt_s", false, Range::positive())) m.numerics.couplingDt = *x;
+    if (auto x = o.number("coupling_dt_s", false, Range::positive(), 1.0, "s", "coupling_step")) m.numerics.couplingDt = *x;
     if (o.has("time_step_s")) m.numerics.timeStep = o.number("time_step_s", true, Range::positive());
     if (auto s = o.string("junction_pressure", false, {"total", "static", "openbf"}))
       m.numerics.junctionPressure = *s == "total"    ? Numerics::JunctionPressure::Total
@@ -800,8 +1028,8 @@ Model loadModel(const json& doc, const std::string& file) {
   }
   if (const json* r = root.object("run", false)) {
     Obj o(*r, "/run", "run", d);
-    if (auto x = o.number("duration_s", false, Range::positive())) m.run.duration = *x;
-    if (o.has("period_s")) m.run.period = o.number("period_s", true, Range::positive());
+    if (auto x = o.number("duration_s", false, Range::positive(), 1.0, "s", "duration")) m.run.duration = *x;
+    if (o.has("period_s")) m.run.period = o.number("period_s", true, Range::positive(), 1.0, "s", "period");
     if (o.has("cycles")) m.run.cycles = o.integer("cycles", true, 1, 100000);
     if (auto x = o.number("tolerance", false, Range::positive())) m.run.tolerance = *x;
     if (auto x = o.number("output_interval_s", false, Range::positive())) m.run.outputInterval = *x;
@@ -827,26 +1055,9 @@ Model loadModel(const json& doc, const std::string& file) {
   if (d.issues.empty()) checkAttachments(m, d);
   if (d.issues.empty()) checkConnected(m, d);
   checkHeartTiming(m, d);
-  const double dtc = m.numerics.couplingDt;
-  const double k = m.run.outputInterval / dtc;
-  if (std::abs(k - std::round(k)) > 1e-9 * k || std::round(k) < 1)
-    d.error("/run/output_interval_s", fmt::format("output_interval_s = {:g} s must be a whole multiple of "
-                                                  "numerics.coupling_dt_s = {:g} s", m.run.outputInterval, dtc));
-  if (m.numerics.timeStep) {
-    const double n = dtc / *m.numerics.timeStep;
-    if (std::abs(n - std::round(n)) > 1e-9 * n || std::round(n) < 1)
-      d.error("/numerics/time_step_s", fmt::format("time_step_s = {:g} s must divide coupling_dt_s = {:g} s into a "
-                                                   "whole number of steps", *m.numerics.timeStep, dtc));
-  }
-  for (std::size_t i = 0; i < m.vessels.size(); ++i) {
-    const auto& v = m.vessels[i];
-    if (m.numerics.dx > v.length)
-      d.error("/numerics/dx", fmt::format("dx = {:g} m is longer than vessel '{}' ({:g} m): the grid cannot resolve it "
-                                          "(check the units block; dx is in its length unit)", m.numerics.dx, v.id, v.length));
-    if (v.length < m.numerics.minCells * 1e-6)
-      d.error(fmt::format("/vessels/{}/length", i), fmt::format("vessel '{}': length {:g} m is too short to hold {} cells",
-                                                               v.id, v.length, m.numerics.minCells));
-  }
+  if (d.issues.empty()) checkDriven(m, d);
+  checkRunSettingsInto(m, d);
+  m.warnings = std::move(d.warnings);
   if (!d.issues.empty()) throw ModelError(file, d.issues);
   return m;
 }

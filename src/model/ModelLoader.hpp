@@ -3,6 +3,7 @@
 // Every problem found is reported, all at once, each naming the file, the JSON path, the vessel
 // or element, the value and what is accepted. Nothing runs on a model that has errors.
 
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -10,13 +11,9 @@
 #include <nlohmann/json.hpp>
 
 #include "model/Model.hpp"
+#include "model/Plausibility.hpp"
 
 namespace hemoloop::model {
-
-struct ModelIssue {
-  std::string path;     ///< JSON pointer, e.g. /vessels/3/length
-  std::string message;  ///< what is wrong, with the value and the accepted range
-};
 
 class ModelError : public std::runtime_error {
  public:
@@ -33,14 +30,37 @@ class ModelError : public std::runtime_error {
 Model loadModel(const nlohmann::json& doc, const std::string& file);
 /// Reads the file (JSON; .yaml/.yml goes through the openBF importer) and loads it.
 Model loadModelFile(const std::string& path);
+/// The checks of the run settings that command-line options can change after loading (grid
+/// spacing, Courant number, duration, tolerance): the grid the model asks for must be the grid
+/// that runs (no vessel or network over its node limit), times must add up. Called by loadModel
+/// and again after overrides; throws ModelError naming each problem.
+void checkRunSettings(const Model& m);
+/// Run settings given outside the file (command line, Python), SI.
+struct RunOverrides {
+  std::optional<double> dx, cfl, duration, tolerance;
+  std::optional<int> cycles;
+  std::optional<Numerics::TimeStepping> timeStepping;
+};
+/// Applies them and checks them as the file's values are checked (plausibility by the same
+/// table, named by their option: "--dx"), then checkRunSettings. Throws ModelError listing every
+/// problem; implausible values are added to m.warnings.
+void applyRunOverrides(Model& m, const RunOverrides& o);
+
+/// --strict: the model's warnings become errors (ModelError), all of them at once.
+void throwIfWarnings(const Model& m);
+/// "file: N warnings" and one line per warning, as the errors are formatted; empty if none.
+std::string formatWarnings(const Model& m);
+
+/// Largest grid the loader accepts: cells of one vessel, and nodes of the whole network (about
+/// 150 bytes of state each: 1.5 GB at the limit).
+inline constexpr double kMaxCellsPerVessel = 1e6;
+inline constexpr double kMaxGridNodes = 1e7;
+
 /// Parses JSON text; malformed JSON becomes a ModelError with line and column.
 nlohmann::json parseJsonFile(const std::string& path);
 
 /// Unit conversion factors to SI for the model file's "units" block.
-struct Units {
-  double length = 1.0;    ///< to m
-  double pressure = 1.0;  ///< to Pa
-  std::string lengthName = "m", pressureName = "Pa";
+struct Units : UnitSystem {
   double flow() const { return length * length * length; }        ///< length³/s → m³/s
   double volume() const { return length * length * length; }      ///< length³ → m³
   double resistance() const { return pressure / flow(); }          ///< pressure·s/length³

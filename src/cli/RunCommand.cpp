@@ -326,6 +326,9 @@ int runCommand(const RunOptions& optIn) {
     io::writeJsonAtomically((fs::path(opt.out) / "summary.json").string(), summary);
     if (code != 0) {
       std::cerr << "\nerror: " << failure << "\n(results up to the failure are in " << opt.out << "/)\n";
+      if (!m.warnings.empty())
+        std::cerr << fmt::format("note: the model has {} plausibility warning{} (printed before the run): a value in the "
+                                 "wrong unit is a likely cause\n", m.warnings.size(), m.warnings.size() == 1 ? "" : "s");
       writeRunReport(opt.out, opt.quiet);  // DIR/report.html of what there is; the exit code stays the run's
       return code;
     }

@@ -35,6 +35,12 @@ ScheduleSimulator ScheduleSimulator::fromReport(const ExecutionReport& report) {
   return ScheduleSimulator(std::move(measured));
 }
 
+ScheduleSimulator ScheduleSimulator::fromProfile(const CostProfile& profile, int k) {
+  ScheduleSimulator sim = fromTasks(profileTasks(profile, k));
+  sim.serialSeconds_ = parallel::serialSeconds(profile);  // the free function, not the member
+  return sim;
+}
+
 Prediction ScheduleSimulator::predict(const Scheduler& scheduler, int p) const {
   if (p < 1) throw std::invalid_argument("ScheduleSimulator: p must be at least 1");
   Prediction out;

@@ -14,9 +14,13 @@
 //
 // S(p) = T(1)/T(p) with T(1) = sum of actual times (the makespan of every scheduler at p = 1);
 // E(p) = S(p)/p; C_Loss, C_Var as in Metrics.hpp. An all-zero task set predicts S = 1.
+// Replaying a CostProfile (fromProfile) is the exception: there T(1) is the profile's unsplit
+// serial time, so that every split k is measured against the same serial computation (with a
+// per-task overhead a split set's own sum is larger, and S(1) < 1).
 
 #include <vector>
 
+#include "parallel/CostProfile.hpp"
 #include "parallel/Executor.hpp"
 #include "parallel/Scheduler.hpp"
 #include "parallel/Task.hpp"
@@ -45,13 +49,17 @@ class ScheduleSimulator {
   static ScheduleSimulator fromTasks(const std::vector<Task>& tasks);
   /// From a measured iteration: the measured per-task times serve as both estimate and replay.
   static ScheduleSimulator fromReport(const ExecutionReport& report);
+  /// From a cost profile with every R task cut into k parts: plans with and replays
+  /// profileTasks(profile, k); T(1) = serialSeconds(profile). Throws std::invalid_argument for a
+  /// bad profile or k < 1.
+  static ScheduleSimulator fromProfile(const CostProfile& profile, int k);
 
   /// Throws std::invalid_argument for p < 1.
   Prediction predict(const Scheduler& scheduler, int p) const;
   /// predict() for p = 1…pMax (e.g. 64).
   std::vector<Prediction> sweep(const Scheduler& scheduler, int pMax) const;
 
-  double serialSeconds() const { return serialSeconds_; }  ///< T(1)
+  double serialSeconds() const { return serialSeconds_; }  ///< T(1), the reference of S and E
 
  private:
   std::vector<double> plan_;

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "cli/RunCommand.hpp"
+#include "io/CostProfileFile.hpp"
 #include "io/JsonFile.hpp"
 #include "model/ModelLoader.hpp"
 #include "parallel/Metrics.hpp"
@@ -34,7 +35,136 @@ json iterationTimingsJson(const coupling::CycleIteration& it) {
   return j;
 }
 
+namespace {
+
+/// One point of a scaling curve: measured, or predicted by the schedule simulator.
+struct CurvePoint {
+  int p = 1;
+  bool measured = false;
+  double makespan = 0, S = 1, E = 1, cLoss = 0, cVar = 0;
+};
+
+CurvePoint predicted(const parallel::Prediction& q) {
+  return {q.workers, false, q.makespanSeconds, q.speedup, q.efficiency, q.cLoss, q.cVar};
+}
+
+constexpr const char* kCsvHeader = "scheduler,p,measured,makespan_s,S,E,C_Loss,C_Var\n";
+
+/// A scheduler's curve: its rows of scaling.csv, and its object of scaling.json's "schedulers".
+json writeCurve(std::ostream& csv, const std::string& name, const std::vector<CurvePoint>& pts) {
+  json s = {{"p", json::array()}, {"S", json::array()}, {"E", json::array()}, {"C_Loss", json::array()},
+            {"C_Var", json::array()}, {"measured", json::array()}, {"makespan_s", json::array()}};
+  for (const auto& q : pts) {
+    s["p"].push_back(q.p), s["S"].push_back(q.S), s["E"].push_back(q.E), s["C_Loss"].push_back(q.cLoss);
+    s["C_Var"].push_back(q.cVar), s["measured"].push_back(q.measured), s["makespan_s"].push_back(q.makespan);
+    csv << fmt::format("{},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", name, q.p, q.measured ? 1 : 0, q.makespan, q.S, q.E,
+                       q.cLoss, q.cVar);
+  }
+  return s;
+}
+
+/// DIR created and DIR/scaling.csv opened with its header, or an error printed (exit code 4).
+bool openCsv(const std::string& dir, std::ofstream& csv) {
+  try {
+    fs::create_directories(dir);
+  } catch (const std::exception& e) {
+    std::cerr << "error: cannot create " << dir << ": " << e.what() << "\n";
+    return false;
+  }
+  csv.open(fs::path(dir) / "scaling.csv");
+  if (!csv) {
+    std::cerr << "error: cannot write " << (fs::path(dir) / "scaling.csv").string() << "\n";
+    return false;
+  }
+  csv << kCsvHeader;
+  return true;
+}
+
+bool writeScalingJson(const std::string& dir, const json& doc) {
+  try {
+    io::writeJsonAtomically((fs::path(dir) / "scaling.json").string(), doc);
+    return true;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return false;
+  }
+}
+
+// The paper's algorithms M1 … M16 (sjf on R tasks cut into k parts), then lpt and steal.
+constexpr int kPaperSplits[] = {1, 2, 4, 8, 16};
+constexpr int kPaperCores = 24;  // the paper's machine: every replay covers p = 1 … 24
+
+int replayCommand(const ScalingOptions& opt) {
+  io::CostProfileFile file;
+  try {
+    file = io::readCostProfile(opt.costs);
+  } catch (const io::CostFileError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  auto& profile = file.profile;
+  if (opt.overhead) profile.overheadSeconds = *opt.overhead;
+  const int pMax = std::max(opt.pMax, kPaperCores);
+  const double serial = parallel::serialSeconds(profile);
+
+  struct Curve {
+    std::string name, scheduler;
+    int split;
+  };
+  std::vector<Curve> curves;
+  const std::vector<std::string> names = opt.schedulers.empty() ? parallel::schedulerNames() : opt.schedulers;
+  for (const auto& n : names) {
+    if (n == "sjf")
+      for (int k : kPaperSplits) curves.push_back({fmt::format("M{}", k), n, k});  // fmt, not "M" + string: GCC 12 -Wrestrict
+    else
+      curves.push_back({n, n, opt.split});
+  }
+
+  std::ofstream csv;
+  if (!openCsv(opt.out, csv)) return 4;
+  json tasks = json::array();
+  for (const auto& k : profile.kinds)
+    tasks.push_back({{"kind", std::string(parallel::toString(k.kind))}, {"count", k.count}, {"cost_s", k.seconds}});
+  json out = {{"costs_file", fs::absolute(opt.costs).lexically_normal().string()}, {"p_max", pMax}, {"split", opt.split},
+              {"replay", {{"source", file.source}, {"tasks", tasks}, {"overhead_s", profile.overheadSeconds},
+                          {"split_repeated_fraction", profile.splitRepeatedFraction}, {"serial_s", serial}}}};
+  json scheds = json::object(), order = json::array();
+  if (!opt.quiet)
+    std::cout << fmt::format("replay of {}: T(1) = {:.6g} s per iteration (30 iterations: {:.1f} h), overhead {:g} s per task\n",
+                             opt.costs, serial, 30 * serial / 3600, profile.overheadSeconds);
+  for (const auto& c : curves) {
+    const auto sim = parallel::ScheduleSimulator::fromProfile(profile, c.split);
+    std::vector<CurvePoint> pts;
+    for (const auto& q : sim.sweep(*parallel::makeScheduler(c.scheduler), pMax)) pts.push_back(predicted(q));
+    json s = writeCurve(csv, c.name, pts);
+    s["scheduler"] = c.scheduler, s["split"] = c.split;
+    scheds[c.name] = s;
+    order.push_back(c.name);
+    if (!opt.quiet) {
+      const auto& q = pts[kPaperCores - 1];
+      std::cout << fmt::format("  {:<5} p = {}: T = {:.6g} s (30 iterations: {:.2f} h), S = {:.2f}, E = {:.3f}, C_Loss = {:.2f} %, "
+                               "C_Var = {:.2f} %\n", c.name, kPaperCores, q.makespan, 30 * q.makespan / 3600, q.S, q.E, q.cLoss, q.cVar);
+    }
+  }
+  out["schedulers"] = scheds;
+  out["order"] = order;  // a JSON object has no order; M1 … M16 should not read M1, M16, M2
+  csv.close();
+  if (!csv) {
+    std::cerr << "error: cannot write " << (fs::path(opt.out) / "scaling.csv").string() << "\n";
+    return 4;
+  }
+  if (!writeScalingJson(opt.out, out)) return 4;
+  if (!opt.quiet) {
+    std::cout << std::flush;  // the table first, then the last word on stderr
+    std::cerr << fmt::format("done: {}/scaling.csv, {}/scaling.json (a replay)\n", opt.out, opt.out);
+  }
+  return 0;
+}
+
+}  // namespace
+
 int scalingCommand(const ScalingOptions& opt) {
+  if (!opt.costs.empty()) return replayCommand(opt);
   const std::string file = opt.model.empty() ? defaultModelPath() : opt.model;
   model::Model m;
   try {
@@ -58,21 +188,11 @@ int scalingCommand(const ScalingOptions& opt) {
   }
   const int cores = opt.cores > 0 ? opt.cores : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int pMax = std::max(opt.pMax, cores);
-  try {
-    fs::create_directories(opt.out);
-  } catch (const std::exception& e) {
-    std::cerr << "error: cannot create " << opt.out << ": " << e.what() << "\n";
-    return 4;
-  }
+  std::ofstream csv;
+  if (!openCsv(opt.out, csv)) return 4;
   json out = {{"model", m.name}, {"model_file", fs::absolute(file).string()}, {"split", opt.split},
               {"iterations_per_measurement", opt.iterations}, {"cores_measured", cores}, {"p_max", pMax}};
   json scheds = json::object(), check = json::object();
-  std::ofstream csv(fs::path(opt.out) / "scaling.csv");
-  if (!csv) {
-    std::cerr << "error: cannot write " << (fs::path(opt.out) / "scaling.csv").string() << "\n";
-    return 4;
-  }
-  csv << "scheduler,p,measured,makespan_s,S,E,C_Loss,C_Var\n";
   for (const auto& name : names) {
     std::vector<coupling::IterationTiming> measured;
     try {
@@ -92,41 +212,28 @@ int scalingCommand(const ScalingOptions& opt) {
     const auto sched = parallel::makeScheduler(name);
     const auto sim = parallel::ScheduleSimulator::fromReport(measured.front().report);
     const auto pred = sim.sweep(*sched, pMax);
-    json s = {{"p", json::array()}, {"S", json::array()}, {"E", json::array()}, {"C_Loss", json::array()},
-              {"C_Var", json::array()}, {"measured", json::array()}, {"makespan_s", json::array()}};
     const double T1 = measured.front().makespan;
+    std::vector<CurvePoint> pts;
     for (int p = 1; p <= pMax; ++p) {
-      const bool meas = p <= cores;
-      double T, S, E, cl, cv;
-      if (meas) {
-        const auto& t = measured[static_cast<std::size_t>(p - 1)];
-        T = t.makespan, S = parallel::speedup(T1, T), E = parallel::efficiency(T1, T, p);
-        cl = t.cLoss, cv = t.cVar;
-      } else {
-        const auto& q = pred[static_cast<std::size_t>(p - 1)];
-        T = q.makespanSeconds, S = q.speedup, E = q.efficiency, cl = q.cLoss, cv = q.cVar;
+      if (p > cores) {
+        pts.push_back(predicted(pred[static_cast<std::size_t>(p - 1)]));
+        continue;
       }
-      s["p"].push_back(p), s["S"].push_back(S), s["E"].push_back(E), s["C_Loss"].push_back(cl), s["C_Var"].push_back(cv);
-      s["measured"].push_back(meas), s["makespan_s"].push_back(T);
-      csv << fmt::format("{},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", name, p, meas ? 1 : 0, T, S, E, cl, cv);
+      const auto& t = measured[static_cast<std::size_t>(p - 1)];
+      pts.push_back({p, true, t.makespan, parallel::speedup(T1, t.makespan), parallel::efficiency(T1, t.makespan, p), t.cLoss, t.cVar});
     }
-    scheds[name] = s;
+    scheds[name] = writeCurve(csv, name, pts);
     if (cores >= 2) {
-      const double predicted = pred[1].makespanSeconds, meas2 = measured[1].makespan;
-      check[name] = {{"predicted_s", predicted}, {"measured_s", meas2}, {"ratio", meas2 > 0 ? predicted / meas2 : 0.0}};
+      const double pred2 = pred[1].makespanSeconds, meas2 = measured[1].makespan;
+      check[name] = {{"predicted_s", pred2}, {"measured_s", meas2}, {"ratio", meas2 > 0 ? pred2 / meas2 : 0.0}};
       if (!opt.quiet)
         std::cout << fmt::format("{}: simulator p=2 makespan {:.4f} s, measured {:.4f} s, ratio predicted/measured = {:.3f}\n",
-                                 name, predicted, meas2, meas2 > 0 ? predicted / meas2 : 0.0);
+                                 name, pred2, meas2, meas2 > 0 ? pred2 / meas2 : 0.0);
     }
   }
   out["schedulers"] = scheds;
   out["p2_check"] = check;
-  try {
-    io::writeJsonAtomically((fs::path(opt.out) / "scaling.json").string(), out);
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 4;
-  }
+  if (!writeScalingJson(opt.out, out)) return 4;
   if (!opt.quiet) std::cerr << fmt::format("done: {}/scaling.csv, {}/scaling.json\n", opt.out, opt.out);
   return 0;
 }

@@ -5,8 +5,16 @@
 // times through parallel::ScheduleSimulator for p up to pMax. Writes DIR/scaling.csv and
 // DIR/scaling.json and prints, per scheduler, the simulator's p = 2 prediction against the
 // measured p = 2 makespan.
+//
+// With `costs` set (`--costs FILE`, io/CostProfileFile.hpp) nothing is measured: the cost
+// profile is replayed through the simulator for the paper's M1, M2, M4, M8, M16 (sjf on R tasks
+// cut into k parts) and for lpt and steal (at `split`), p = 1 … max(24, pMax). The same two files
+// are written, every point "measured": false, and scaling.json gets "costs_file" and a "replay"
+// block (the profile as replayed, its serial time "serial_s"). S and E are against the
+// profile's unsplit serial time (parallel/CostProfile.hpp). Prints each curve's p = 24 point.
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,9 +31,11 @@ struct ScalingOptions {
   int split = 1;              ///< R tasks cut into this many parts (the paper's Mk)
   std::vector<std::string> schedulers;  ///< empty: all
   bool quiet = false;
+  std::string costs;                    ///< a cost profile: replay it instead of measuring
+  std::optional<double> overhead;       ///< with costs: seconds per task, in place of the file's overhead_s
 };
 
-/// Exit codes: 0 done, 1 bad model or option, 3 the run failed, 4 output failed.
+/// Exit codes: 0 done, 1 bad model, option or cost profile, 3 the run failed, 4 output failed.
 int scalingCommand(const ScalingOptions& opt);
 
 /// summary.json's "parallel" block of an iteration run: scheduler, p, split, and per iteration

@@ -80,18 +80,26 @@ static int mainImpl(int argc, char** argv) {
                                  "Parallel scaling of the cycle iteration: for every scheduler, a few iterations on p = 1 ... cores\n"
                                  "workers (measured), then the measured task times replayed through the schedule simulator up to\n"
                                  "--p-max. Writes DIR/scaling.csv and DIR/scaling.json; prints the simulator's p = 2 prediction\n"
-                                 "against the measured p = 2 makespan.");
-  scl->add_option("model", so.model, "Model file. Default: the built-in whole-body model.")->check(CLI::ExistingFile);
+                                 "against the measured p = 2 makespan. With --costs, a cost profile is replayed instead.");
+  auto* sclModel = scl->add_option("model", so.model, "Model file. Default: the built-in whole-body model.")->check(CLI::ExistingFile);
   scl->add_option("-o,--out", so.out, "Output directory, created if missing.")->capture_default_str();
   scl->add_option("--iterations", so.iterations, "Iterations per measurement (the last one is timed).")
       ->check(CLI::PositiveNumber)->capture_default_str();
   scl->add_option("--cores", so.cores, "Measure p = 1 ... this (0: all cores).")->check(CLI::NonNegativeNumber)->capture_default_str();
-  scl->add_option("--p-max", so.pMax, "Simulate up to this p.")->check(CLI::PositiveNumber)->capture_default_str();
+  scl->add_option("--p-max", so.pMax, "Simulate up to this p (with --costs: at least 24, the default there).")->check(CLI::PositiveNumber)->capture_default_str();
   scl->add_option("--split", so.split, "Cut each junction (R) task into this many sub-intervals (the paper's Mk).")
       ->check(CLI::PositiveNumber)->capture_default_str();
   scl->add_option("--scheduler", so.schedulers, "Only these schedulers (default: sjf, lpt, steal).")
       ->check(CLI::IsMember({"sjf", "lpt", "steal"}));
   scl->add_flag("-q,--quiet", so.quiet, "No progress on stderr.");
+  auto* sclCosts = scl->add_option("--costs", so.costs,
+                                   "Measure nothing: replay this cost profile (task kinds, counts, seconds per task; e.g.\n"
+                                   "bench/paper_table4.json, the paper's Table 4) for M1, M2, M4, M8, M16, lpt and steal at\n"
+                                   "p = 1 ... max(24, --p-max). The same scaling.csv and scaling.json, marked as a replay.")
+                       ->check(CLI::ExistingFile)->excludes(sclModel);
+  scl->add_option("--overhead", so.overhead, "With --costs: seconds every task run costs on top (each part of a split task\n"
+                                             "is one run), in place of the file's overhead_s.")
+      ->check(CLI::Range(0.0, 1e6))->needs(sclCosts);
 
   std::string reportDir;
   bool reportQuiet = false;
@@ -135,7 +143,10 @@ static int mainImpl(int argc, char** argv) {
     return app.exit(e);
   }
   if (run->parsed()) return hemoloop::cli::runCommand(ro);
-  if (scl->parsed()) return hemoloop::cli::scalingCommand(so);
+  if (scl->parsed()) {
+    if (!so.costs.empty() && scl->count("--p-max") == 0) so.pMax = 24;  // a replay's default: the paper's 24 cores
+    return hemoloop::cli::scalingCommand(so);
+  }
   if (cmp->parsed()) return hemoloop::cli::compareCommand(co);
   if (val->parsed()) return hemoloop::cli::validateCommand(validateFiles);
   if (rep->parsed()) return hemoloop::cli::reportCommand(reportDir, reportQuiet);

@@ -1,11 +1,15 @@
-// `hemoloop scaling` on a small model: the files and their structure.
+// `hemoloop scaling` on a small model, and replaying the paper's Table 4: the files and their
+// structure.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "cli/ScalingCommand.hpp"
+#include "support/TestSupport.hpp"
 
 using nlohmann::json;
 namespace fs = std::filesystem;
@@ -43,4 +47,90 @@ TEST(Scaling, WritesMeasuredAndSimulatedCurves) {
   int lines = 0;
   for (std::string l; std::getline(csv, l);) ++lines;
   EXPECT_EQ(lines, 1 + 3 * 8);
+}
+
+// `hemoloop scaling --costs bench/paper_table4.json`: nothing measured, the paper's algorithms
+// replayed at p = 1 … 24 (--p-max below 24 does not shorten it). Checked against arithmetic done
+// by hand (tests/parallel/CostProfileTest.cpp derives the two makespans):
+//   T(1) = Σ count × cost = 22795.120 s; S = T(1)/T(p); E = S/p in every row;
+//   lpt at p = 24: three rounds of R tasks, 3·422.218 = 1266.654 s;
+//   M2 at p = 2: 11398.741 s.
+TEST(ScalingReplay, PaperTable4ForEveryAlgorithm) {
+  const fs::path dir = hemoloop::test::scratchDir("scaling-replay");
+  hemoloop::cli::ScalingOptions o;
+  o.costs = HEMOLOOP_SOURCE_DIR "/bench/paper_table4.json";
+  o.out = dir.string();
+  o.pMax = 8;
+  o.quiet = true;
+  ASSERT_EQ(hemoloop::cli::scalingCommand(o), 0);
+  std::ifstream in(dir / "scaling.json");
+  const json j = json::parse(in);
+  ASSERT_TRUE(j.contains("replay"));
+  EXPECT_NEAR(j["replay"]["serial_s"].get<double>(), 22795.120, 1e-9);
+  EXPECT_DOUBLE_EQ(j["replay"]["overhead_s"].get<double>(), 0.0);
+  EXPECT_EQ(j["p_max"], 24);
+  EXPECT_FALSE(j.contains("cores_measured"));
+  const std::vector<std::string> names{"M1", "M2", "M4", "M8", "M16", "lpt", "steal"};
+  EXPECT_EQ(j["schedulers"].size(), names.size());
+  for (const auto& name : names) {
+    SCOPED_TRACE(name);
+    ASSERT_TRUE(j["schedulers"].contains(name));
+    const auto& s = j["schedulers"][name];
+    ASSERT_EQ(s["p"].size(), 24u);
+    for (int p = 1; p <= 24; ++p) {
+      const double T = s["makespan_s"][p - 1].get<double>(), S = s["S"][p - 1].get<double>();
+      EXPECT_FALSE(s["measured"][p - 1].get<bool>());
+      EXPECT_EQ(s["p"][p - 1], p);
+      EXPECT_NEAR(S, 22795.120 / T, 1e-9 * S);
+      EXPECT_NEAR(s["E"][p - 1].get<double>(), S / p, 1e-12);
+    }
+    EXPECT_NEAR(s["makespan_s"][0].get<double>(), 22795.120, 1e-8);
+  }
+  EXPECT_NEAR(j["schedulers"]["lpt"]["makespan_s"][23].get<double>(), 1266.654, 1e-9);
+  EXPECT_NEAR(j["schedulers"]["M2"]["makespan_s"][1].get<double>(), 11398.741, 1e-8);
+  EXPECT_EQ(j["schedulers"]["M16"]["split"], 16);
+  // Header plus 7 curves × 24 rows, every row a replay (measured = 0).
+  std::ifstream csv(dir / "scaling.csv");
+  int lines = 0, replayed = 0;
+  for (std::string l; std::getline(csv, l);) {
+    ++lines;
+    if (l.rfind("M2,2,", 0) == 0) {
+      EXPECT_EQ(l.substr(0, 15), "M2,2,0,11398.7,");
+    }
+    const auto c1 = l.find(','), c2 = l.find(',', c1 + 1);
+    replayed += l.substr(c2 + 1, 2) == "0,";
+  }
+  EXPECT_EQ(lines, 1 + 7 * 24);
+  EXPECT_EQ(replayed, 7 * 24);
+}
+
+// --overhead o replaces the file's overhead_s: every one of the 188 unsplit tasks pays it, so
+// T(1) = 22795.120 + 188·o; --p-max beyond 24 extends the curves.
+TEST(ScalingReplay, OverheadAndPMax) {
+  const fs::path dir = hemoloop::test::scratchDir("scaling-replay-overhead");
+  hemoloop::cli::ScalingOptions o;
+  o.costs = HEMOLOOP_SOURCE_DIR "/bench/paper_table4.json";
+  o.out = dir.string();
+  o.pMax = 30;
+  o.overhead = 2.5;
+  o.schedulers = {"lpt"};
+  o.quiet = true;
+  ASSERT_EQ(hemoloop::cli::scalingCommand(o), 0);
+  std::ifstream in(dir / "scaling.json");
+  const json j = json::parse(in);
+  EXPECT_NEAR(j["replay"]["serial_s"].get<double>(), 22795.120 + 188 * 2.5, 1e-9);
+  EXPECT_EQ(j["schedulers"].size(), 1u);
+  EXPECT_EQ(j["schedulers"]["lpt"]["p"].size(), 30u);
+}
+
+// A bad cost profile: exit 1, the file, the JSON path and the value named, nothing written.
+TEST(ScalingReplay, BadCostsFileIsRefused) {
+  const std::string dir = hemoloop::test::scratchDir("scaling-replay-bad");
+  const std::string file = dir + "/costs.json";
+  hemoloop::test::writeFile(file, R"({"tasks": [{"kind": "R", "count": 53, "cost_s": -422.218}]})");
+  const auto r = hemoloop::test::runHemoloop("scaling --costs '" + file + "' --out '" + dir + "/out' -q");
+  EXPECT_EQ(r.exitCode, 1) << r.output;
+  for (const std::string& s : std::vector<std::string>{file, "/tasks/0/cost_s", "-422.218", ">= 0"})
+    EXPECT_NE(r.output.find(s), std::string::npos) << "missing '" << s << "' in:\n" << r.output;
+  EXPECT_FALSE(fs::exists(dir + "/out/scaling.json"));
 }

@@ -12,10 +12,12 @@ namespace hemoloop::cli {
 
 namespace {
 
-bool build(const std::string& dir, bool quiet) {
+bool build(const std::string& dir, bool quiet, const std::string& replayDir = {}) {
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    const auto r = io::writeHtmlReport(dir);
+    io::HtmlReportOptions opt;
+    opt.data.replayDir = replayDir;
+    const auto r = io::writeHtmlReport(dir, opt);
     if (!quiet)
       std::cerr << fmt::format("report: {} ({:.1f} MB, {:.1f} s)\n", r.path, double(r.bytes) / 1e6,
                                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
@@ -29,13 +31,18 @@ bool build(const std::string& dir, bool quiet) {
 
 }  // namespace
 
-int reportCommand(const std::string& dir, bool quiet) {
+int reportCommand(const std::string& dir, bool quiet, const std::string& replayDir) {
   const std::filesystem::path d(dir);
   if (!std::filesystem::exists(d / "summary.json") && !std::filesystem::exists(d / "scaling.json")) {
     std::cerr << "error: " << dir << " is not a hemoloop run's output directory (it has no summary.json or scaling.json)\n";
     return 2;
   }
-  return build(dir, quiet) ? 0 : 4;
+  if (!replayDir.empty() && !std::filesystem::exists(std::filesystem::path(replayDir) / "scaling.json")) {
+    std::cerr << "error: --replay " << replayDir << ": no scaling.json there (write one with `hemoloop scaling --costs FILE --out "
+              << replayDir << "`)\n";
+    return 2;
+  }
+  return build(dir, quiet, replayDir) ? 0 : 4;
 }
 
 bool writeRunReport(const std::string& dir, bool quiet) {

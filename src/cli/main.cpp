@@ -108,6 +108,10 @@ static int mainImpl(int argc, char** argv) {
                                            "the run's summary and interactive figures. `hemoloop run` writes it too.");
   rep->add_option("dir", reportDir, "A run's output directory")->required()->check(CLI::ExistingDirectory);
   rep->add_flag("-q,--quiet", reportQuiet, "Print nothing but errors.");
+  std::string reportReplay;
+  rep->add_option("--replay", reportReplay, "The output directory of `hemoloop scaling --costs FILE`: its replayed scaling\n"
+                                            "curves get a figure of their own, beside the run's scaling figure.")
+      ->check(CLI::ExistingDirectory);
 
   hemoloop::cli::CompareOptions co;
   std::vector<std::string> validateFiles;
@@ -149,7 +153,7 @@ static int mainImpl(int argc, char** argv) {
   }
   if (cmp->parsed()) return hemoloop::cli::compareCommand(co);
   if (val->parsed()) return hemoloop::cli::validateCommand(validateFiles);
-  if (rep->parsed()) return hemoloop::cli::reportCommand(reportDir, reportQuiet);
+  if (rep->parsed()) return hemoloop::cli::reportCommand(reportDir, reportQuiet, reportReplay);
   if (bf->parsed()) {
     hemoloop::model::OpenBFImportOptions opt;
     opt.openbfV2 = bfV2;

@@ -90,7 +90,18 @@ const Figure kFigures[] = {
      "Speed-up S = T<sub>1</sub>/T<sub>p</sub>, efficiency E = S/p, and the load-balance measures C<sub>Loss</sub> (the share "
      "of the p workers' time left idle) and C<sub>Var</sub> (the coefficient of variation of the workers' busy times) against "
      "the number of cores p, one line per scheduler; dotted: ideal."},
+    {"replay", "Parallel scaling replayed from a cost profile", "paper Figs. 10, 13, 14",
+     R"(<div id="plot-replay" class="plot square"></div>)",
+     "The same measures as the scaling figure, but nothing measured: the schedule simulator replays a cost profile (task "
+     "kinds, counts and seconds per task, e.g. the paper's Table 4) for the paper's M1 &hellip; M16 (shortest job first, "
+     "junction tasks cut into k parts), lpt and steal. S and E are against the profile's serial time T<sub>1</sub>."},
 };
+
+/// Whether figure `id` is on a page with (or without) the optional scaling figures.
+bool shown(const Figure& f, bool withScaling, bool withReplay) {
+  const std::string id = f.id;
+  return (id != "scaling" || withScaling) && (id != "replay" || withReplay);
+}
 
 std::string readFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -151,10 +162,10 @@ std::string defaultPlottingLibraryPath() {
   return HEMOLOOP_PLOTTING_JS;
 }
 
-std::vector<std::string> reportFigureIds(bool withScaling) {
+std::vector<std::string> reportFigureIds(bool withScaling, bool withReplay) {
   std::vector<std::string> ids;
   for (const auto& f : kFigures)
-    if (withScaling || std::string(f.id) != "scaling") ids.push_back(f.id);
+    if (shown(f, withScaling, withReplay)) ids.push_back(f.id);
   return ids;
 }
 
@@ -162,6 +173,7 @@ std::string renderHtmlReport(const json& dataIn, const std::string& plottingJs) 
   json data = dataIn;
   if (!data.contains("generated")) data["generated"] = utcNow();
   const bool withScaling = data.contains("scaling") && !data["scaling"].is_null();
+  const bool withReplay = data.contains("scaling_replay") && !data["scaling_replay"].is_null();
   const std::string model = data.contains("summary") ? data["summary"].value("model", std::string("model")) : "model";
 
   // Every '<' of the JSON is inside a string, where \u003c is the same character: the data can
@@ -186,13 +198,13 @@ std::string renderHtmlReport(const json& dataIn, const std::string& plottingJs) 
   html += "<nav class=\"toc\"><div class=\"wrap\">";
   int n = 0;
   for (const auto& f : kFigures) {
-    if (!withScaling && std::string(f.id) == "scaling") continue;
+    if (!shown(f, withScaling, withReplay)) continue;
     html += fmt::format("<a href=\"#fig-{}\">{}. {}</a>", f.id, ++n, f.title);
   }
   html += "</div></nav>\n<main class=\"wrap\">\n";
   n = 0;
   for (const auto& f : kFigures) {
-    if (!withScaling && std::string(f.id) == "scaling") continue;
+    if (!shown(f, withScaling, withReplay)) continue;
     html += fmt::format(
         "<section class=\"figure\" id=\"fig-{0}\" data-figure=\"{0}\" data-state=\"pending\">\n"
         "<h2><span class=\"figno\">Figure {1}.</span> {2}{3}</h2>\n<div class=\"figbody\">{4}</div>\n"
@@ -206,6 +218,7 @@ std::string renderHtmlReport(const json& dataIn, const std::string& plottingJs) 
   if (data.contains("probes") && !data["probes"].is_null()) used.push_back("probes.csv");
   if (data.contains("layout") && !data["layout"].is_null()) used.push_back("the model file's layout");
   if (withScaling) used.push_back("scaling.json");
+  if (withReplay) used.push_back(data["scaling_replay"].value("file", std::string("a replay's scaling.json")));
   if (data.contains("reference") && data["reference"].value("available", false)) used.push_back("the literature mean flows");
   std::string sources;
   for (std::size_t i = 0; i < used.size(); ++i) sources += (i ? ", " : "") + used[i];

@@ -25,8 +25,9 @@ struct HtmlReportOptions {
 std::string defaultPlottingLibraryPath();
 
 /// The ids of the page's figure sections (each is an element id "fig-" + id): those every report
-/// has, plus "scaling" when the run directory holds scaling.json.
-std::vector<std::string> reportFigureIds(bool withScaling);
+/// has, plus "scaling" when the run directory holds scaling.json and "replay" when a replay's
+/// scaling.json is shown beside it (ReportDataOptions::replayDir).
+std::vector<std::string> reportFigureIds(bool withScaling, bool withReplay = false);
 
 /// The page for `data` (from collectReportData) with `plottingJs` inlined.
 std::string renderHtmlReport(const nlohmann::json& data, const std::string& plottingJs);

@@ -481,11 +481,26 @@ json normalizeScaling(const json& raw) {
         if (looksLikeSeries(r))
           fromObject(r.contains("name") ? idString(r["name"]) : r.contains("scheduler") ? idString(r["scheduler"]) : "run", r);
   }
+  // "order": [names] (a replay writes one) puts those schedulers first, in that order.
+  if (raw.is_object() && raw.contains("order") && raw["order"].is_array()) {
+    json sorted = json::array(), rest = out["schedulers"];
+    for (const auto& n : raw["order"])
+      for (auto it = rest.begin(); it != rest.end(); ++it)
+        if ((*it)["name"] == n) {
+          sorted.push_back(*it);
+          rest.erase(it);
+          break;
+        }
+    for (const auto& s : rest) sorted.push_back(s);
+    out["schedulers"] = sorted;
+  }
   if (raw.is_object())
     for (const auto& [k, v] : raw.items()) {
       if (k != "schedulers" && v.is_primitive() && !looksLikeSeries(v)) out["meta"][k] = v;
       // The schedule simulator's check at p = 2: {"sjf": {"ratio": predicted / measured, ...}}.
       if (k == "p2_check" && v.is_object()) out["p2_check"] = v;
+      // A replay of a cost profile (`hemoloop scaling --costs`): what was replayed.
+      if (k == "replay" && v.is_object()) out["replay"] = v;
     }
   return out;
 }
@@ -631,6 +646,15 @@ json collectReportData(const std::string& dirIn, const ReportDataOptions& opt) {
     norm["file"] = sc.string();
     if (norm["schedulers"].empty()) d["notes"].push_back("scaling.json holds no per-scheduler arrays of p: no scaling figure");
     d["scaling"] = norm;
+  }
+  d["scaling_replay"] = nullptr;
+  if (!opt.replayDir.empty()) {
+    const fs::path rp = fs::path(opt.replayDir) / "scaling.json";
+    if (!fs::exists(rp)) throw OutputError("report: " + rp.string() + " does not exist (is " + opt.replayDir + " the output of `hemoloop scaling --costs`?)");
+    json norm = normalizeScaling(readJsonFile(rp.string(), "a replay's results"));
+    norm["file"] = rp.string();
+    if (norm["schedulers"].empty()) d["notes"].push_back(rp.string() + " holds no per-scheduler arrays of p: no replay figure");
+    d["scaling_replay"] = norm;
   }
   return d;
 }

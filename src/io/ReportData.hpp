@@ -19,14 +19,18 @@ struct ReportDataOptions {
   std::size_t maxSamples = 501;
   /// Literature mean flows (Fig. 9). Empty: HEMOLOOP_SOURCE_DIR/../shared/benchmarks/physiology/.
   std::string referenceCsv;
+  /// The output directory of a replay (`hemoloop scaling --costs`): its scaling.json is shown as
+  /// a figure of its own beside the run's scaling figure ("scaling_replay"). Empty: none.
+  std::string replayDir;
 };
 
 /// The default location of mean_flows_reference.csv.
 std::string defaultReferenceCsvPath();
 
 /// Reads everything the report shows from a run directory. Throws OutputError (a missing or
-/// unreadable summary.json, a corrupt results.h5 or scaling.json); an absent results.h5,
-/// scaling.json, model file, layout or reference CSV is not an error: the data says so.
+/// unreadable summary.json, a corrupt results.h5 or scaling.json, a replayDir without
+/// scaling.json); an absent results.h5, scaling.json, model file, layout or reference CSV is not
+/// an error: the data says so.
 nlohmann::json collectReportData(const std::string& dir, const ReportDataOptions& opt = {});
 
 // Building blocks, exposed for the tests.
@@ -46,7 +50,8 @@ std::vector<std::string> splitCsvLine(const std::string& line);
 /// "vessel", "quantity", "population", "source", "notes".
 nlohmann::json readReferenceFlows(const std::string& path);
 /// scaling.json in whatever reasonable shape (see the .cpp), normalized to
-/// {"schedulers": [{"name", "p": [...], "S", "E", "C_Loss", "C_Var"}], "meta": {...}}.
+/// {"schedulers": [{"name", "p": [...], "S", "E", "C_Loss", "C_Var"}], "meta": {...}}, with a
+/// replay's "replay" block and a measured run's "p2_check" passed through.
 nlohmann::json normalizeScaling(const nlohmann::json& raw);
 
 }  // namespace hemoloop::io

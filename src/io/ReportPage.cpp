@@ -637,10 +637,11 @@ const char* const kScript = R"JS(
   }
 
   // ------------------------------------------------------------ Figs. 10, 13, 14: scaling
-  function scaling() {
-    if (!$('fig-scaling')) return;
-    var sc = D.scaling;
-    if (!sc || !sc.schedulers.length) return state('scaling', 'unavailable', 'scaling.json holds no per-scheduler arrays of p.');
+  // One figure per scaling.json: fig = 'scaling' (the run directory's own, measured or a replay)
+  // or 'replay' (a replay shown beside it, `hemoloop report DIR --replay RDIR`).
+  function scaling(fig, sc) {
+    if (!$('fig-' + fig)) return;
+    if (!sc || !sc.schedulers.length) return state(fig, 'unavailable', 'scaling.json holds no per-scheduler arrays of p.');
     var cols = ['#0d5c8a', '#c62828', '#2e7d32', '#9a6a00', '#7b3fa0', '#00838f', '#5d4037'];
     var pmax = 1;
     sc.schedulers.forEach(function (s) { s.p.forEach(function (p) { if (p > pmax) pmax = p; }); });
@@ -649,7 +650,8 @@ const char* const kScript = R"JS(
       var tr = [];
       sc.schedulers.forEach(function (s, i) {
         if (!s[key]) return;
-        var c = cols[i % cols.length], m = s.measured || s.p.map(function () { return true; });
+        // A replay measures nothing, and it predicts every point the same way: one solid line each.
+        var c = cols[i % cols.length], m = (!sc.replay && s.measured) || s.p.map(function () { return true; });
         // Measured points: solid line, filled markers; predicted ones (schedule simulator): dashed, open.
         var pick = function (want) { var x = [], y = [];
           s.p.forEach(function (p, j) { if (!!m[j] === want || (!want && j + 1 < s.p.length && m[j] && !m[j + 1])) { x.push(p); y.push(s[key][j]); } });
@@ -673,15 +675,21 @@ const char* const kScript = R"JS(
     panel('C_Loss', 'C<sub>Loss</sub> [%]', null, '.2f');
     panel('C_Var', 'C<sub>Var</sub> [%]', null, '.2f');
     var f = subplots(panels, 2, { margin: { l: 60, r: 10, t: 34, b: 48 }, legend: { orientation: 'h', x: 0, y: -0.12 } });
-    plot('plot-scaling', f.traces, f.layout);
+    plot('plot-' + fig, f.traces, f.layout);
     var meta = Object.keys(sc.meta || {}).filter(function (k) { return k !== 'model_file'; })
       .map(function (k) { return esc(k) + ': ' + esc(sc.meta[k]); }).join(' · ');
-    if (anyPredicted) captionAdd('scaling', 'Dashed, open markers: predicted by the schedule simulator from the measured task times, beyond the cores measured.');
-    if (sc.p2_check) captionAdd('scaling', 'Simulator check at p = 2 (predicted ÷ measured makespan): ' + Object.keys(sc.p2_check).map(function (k) {
+    if (sc.replay) {
+      var R = sc.replay, kinds = (R.tasks || []).map(function (t) { return esc(t.count) + ' ' + esc(t.kind) + ' × ' + esc(t.cost_s) + ' s'; }).join(', ');
+      captionAdd(fig, '<b>A replay: nothing was measured.</b> ' + (R.source ? esc(R.source) + '. ' : '') + 'Tasks: ' + kinds +
+        '; per-task overhead ' + sig(R.overhead_s, 3) + ' s; a split task\'s parts repeat ' + sig(100 * R.split_repeated_fraction, 3) +
+        ' % of its cost. T<sub>1</sub> = ' + sig(R.serial_s, 6) + ' s (30 iterations: ' + sig(30 * R.serial_s / 3600, 4) + ' h).');
+    }
+    if (anyPredicted) captionAdd(fig, 'Dashed, open markers: predicted by the schedule simulator from the measured task times, beyond the cores measured.');
+    if (sc.p2_check) captionAdd(fig, 'Simulator check at p = 2 (predicted ÷ measured makespan): ' + Object.keys(sc.p2_check).map(function (k) {
       return esc(k) + ' ' + sig(sc.p2_check[k].ratio, 3); }).join(', ') + '.');
-    captionAdd('scaling', 'From ' + esc(sc.file) + (meta ? ' (' + meta + ')' : '') + '.' +
+    captionAdd(fig, 'From ' + esc(sc.file) + (meta ? ' (' + meta + ')' : '') + '.' +
       (sc.schedulers.some(function (s) { return s.E_derived; }) ? ' E computed as S/p where the file gives none.' : ''));
-    state('scaling', 'rendered');
+    state(fig, 'rendered');
   }
 
   // ------------------------------------------------------------ go
@@ -704,7 +712,8 @@ const char* const kScript = R"JS(
   guard('portal', function () { along('portal', D.figures.portal, 'portal'); });
   guard('vessel', vessel);
   guard('meanflow', meanflow);
-  guard('scaling', scaling);
+  guard('scaling', function () { scaling('scaling', D.scaling); });
+  guard('replay', function () { scaling('replay', D.scaling_replay); });
   Promise.all(pending).then(function () {
     // openMs: from the start of navigation to every figure drawn; scriptMs: this script's share.
     window.hemoloopReport = { ready: true, openMs: performance.now(), scriptStartMs: t0, scriptMs: performance.now() - t0, states: states, timings: timings };

@@ -324,3 +324,42 @@ TEST(HtmlReport, AScalingRunsOwnDirectoryGetsAReport) {
   EXPECT_DOUBLE_EQ(d["scaling"]["p2_check"]["sjf"]["ratio"].get<double>(), 1.0);
   EXPECT_EQ(d["summary"]["model"], "Boileau 2015 test 2: common carotid artery");
 }
+
+// `hemoloop report DIR --replay RDIR`: a replay of a cost profile (RDIR/scaling.json, written by
+// `hemoloop scaling --costs`) gets its own figure beside DIR's scaling figure, its curves in the
+// order the file gives ("order"), its "replay" block passed to the page. A --replay directory
+// without scaling.json is refused (exit 2) before anything is written.
+TEST(HtmlReport, AReplayBesideTheScalingFigure) {
+  const std::string dir = scratchDir("html-report/replay-beside");
+  const std::string measured = R"({"model": "m", "cores_measured": 2, "p_max": 2,
+      "schedulers": {"sjf": {"p": [1, 2], "S": [1, 1.8], "E": [1, 0.9], "C_Loss": [0, 4], "C_Var": [0, 3], "measured": [true, true]}}})";
+  writeFile(dir + "/scaling.json", measured);
+  fs::create_directories(dir + "/replay");
+  writeFile(dir + "/replay/scaling.json", R"({"costs_file": "t4.json", "p_max": 2, "order": ["M1", "M2", "lpt"],
+      "replay": {"source": "Table 4", "serial_s": 10, "overhead_s": 0, "split_repeated_fraction": 0,
+                 "tasks": [{"kind": "R", "count": 2, "cost_s": 5}]},
+      "schedulers": {"lpt": {"p": [1, 2], "S": [1, 2], "measured": [false, false]},
+                     "M2": {"p": [1, 2], "S": [1, 2], "measured": [false, false]},
+                     "M1": {"p": [1, 2], "S": [1, 2], "measured": [false, false]}}})");
+  const auto r = runHemoloop("report '" + dir + "' --replay '" + dir + "/replay' -q");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const std::string html = readFile(dir + "/report.html");
+  for (const auto& id : io::reportFigureIds(true, true))
+    EXPECT_NE(html.find("id=\"fig-" + id + "\""), std::string::npos) << "no container for figure " << id;
+  EXPECT_NE(html.find("id=\"fig-replay\""), std::string::npos);
+  const json d = embeddedData(html);
+  EXPECT_EQ(d["scaling"]["schedulers"][0]["name"], "sjf");
+  const auto& rep = d["scaling_replay"];
+  ASSERT_EQ(rep["schedulers"].size(), 3u);
+  EXPECT_EQ(rep["schedulers"][0]["name"], "M1");
+  EXPECT_EQ(rep["schedulers"][1]["name"], "M2");
+  EXPECT_EQ(rep["schedulers"][2]["name"], "lpt");
+  EXPECT_EQ(rep["replay"]["source"], "Table 4");
+  // Without --replay: no replay figure.
+  ASSERT_EQ(runHemoloop("report '" + dir + "' -q").exitCode, 0);
+  EXPECT_EQ(readFile(dir + "/report.html").find("id=\"fig-replay\""), std::string::npos);
+  fs::create_directories(dir + "/empty");
+  const auto bad = runHemoloop("report '" + dir + "' --replay '" + dir + "/empty' -q");
+  EXPECT_EQ(bad.exitCode, 2) << bad.output;
+  EXPECT_NE(bad.output.find(dir + "/empty"), std::string::npos) << bad.output;
+}

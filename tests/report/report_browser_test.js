@@ -2,8 +2,9 @@
 // Browser test of DIR/report.html (issue 7), run by ctest as `report_browser`.
 //
 // 1. `hemoloop run --cycles 2` of the built-in whole-body model (a short periodic run: results.h5
-//    and one J_k), which writes DIR/report.html; then a scaling.json fixture is added and
-//    `hemoloop report DIR` rebuilds the page; 2. `hemoloop run` of the CCA benchmark (no heart,
+//    and one J_k), which writes DIR/report.html; then a scaling.json fixture is added, the paper's
+//    Table 4 is replayed (`hemoloop scaling --costs`) and `hemoloop report DIR --replay` rebuilds
+//    the page; 2. `hemoloop run` of the CCA benchmark (no heart,
 //    no layout). Headless Chromium (Debian's /usr/bin/chromium, driven by playwright-core) opens
 //    each report from a file:// URL with networking disabled (offline context, every non-file
 //    request aborted, background networking switched off) and checks: every figure rendered with
@@ -107,7 +108,11 @@ async function main() {
   if (!hemo(['run', '--cycles', '2', '--out', wb, '-q'], 'hemoloop run --cycles 2 (whole-body model)')) return;
   check(fs.existsSync(path.join(wb, 'report.html')), 'hemoloop run writes DIR/report.html');
   fs.writeFileSync(path.join(wb, 'scaling.json'), JSON.stringify(scalingFixture, null, 1));
-  if (!hemo(['report', wb, '-q'], 'hemoloop report DIR (with a scaling.json)')) return;
+  // The paper's Table 4 replayed (nothing measured), shown beside the fixture's curves.
+  const replay = path.join(out, 'replay');
+  if (!hemo(['scaling', '--costs', path.join(repo, 'bench', 'paper_table4.json'), '--out', replay, '-q'],
+            'hemoloop scaling --costs bench/paper_table4.json')) return;
+  if (!hemo(['report', wb, '--replay', replay, '-q'], 'hemoloop report DIR --replay RDIR (with a scaling.json)')) return;
   if (!hemo(['run', path.join(repo, 'models', 'benchmarks', 'cca.json'), '--out', cca, '-q'], 'hemoloop run of the CCA benchmark')) return;
 
   const html = fs.readFileSync(path.join(wb, 'report.html'), 'utf8');
@@ -126,13 +131,24 @@ async function main() {
     // -- whole body
     const r = await openReport(context, path.join(wb, 'report.html'), 'whole-body');
     const figs = await figures(r.page);
-    const expected = ['convergence', 'bodymap', 'heart', 'aorta', 'portal', 'vessel', 'meanflow', 'scaling'];
+    const expected = ['convergence', 'bodymap', 'heart', 'aorta', 'portal', 'vessel', 'meanflow', 'scaling', 'replay'];
     check(expected.every((id) => figs.some((f) => f.id === id)), 'whole-body: every figure section is present', figs.map((f) => f.id).join(', '));
     for (const f of figs) {
       const empty = f.plots.filter((p) => p.points === 0 || p.svg === 0).map((p) => p.id);
       check(f.state === 'rendered' && f.plots.length > 0 && empty.length === 0, 'whole-body: figure ' + f.id + ' rendered with data',
             f.state + ', ' + f.plots.length + ' plots, ' + f.plots.map((p) => p.points).join('/') + ' points' + (empty.length ? ', empty: ' + empty : '') + (f.na ? ' (' + f.na + ')' : ''));
     }
+    // The replay: M1 … M16, lpt and steal, each one solid line over p = 1 … 24 in every panel.
+    const rep = await r.page.evaluate(() => {
+      const p = document.getElementById('plot-replay');
+      const names = (p.data || []).filter((t) => t.showlegend && t.name !== 'ideal').map((t) => t.name);
+      return { names, dashed: (p.data || []).filter((t) => t.line && t.line.dash === 'dash').length,
+               caption: document.querySelector('#fig-replay .caption').textContent };
+    });
+    check(['M1', 'M2', 'M4', 'M8', 'M16', 'lpt', 'steal'].every((n) => rep.names.includes(n)) && rep.dashed === 0,
+          'whole-body: the replay figure draws M1 ... M16, lpt and steal as replayed lines', rep.names.join(', ') + '; dashed ' + rep.dashed);
+    check(/nothing was measured/.test(rep.caption) && /Table 4/.test(rep.caption), 'whole-body: the replay figure says it is a replay of Table 4');
+    await r.page.locator('#fig-replay').screenshot({ path: path.join(out, 'replay.png') });
     const nVessels = await r.page.evaluate(() => JSON.parse(document.getElementById('report-data').textContent).cycle.vessels.length);
     const options = await r.page.$$eval('#vessel-select option', (o) => o.length);
     check(options === nVessels && nVessels > 100, 'whole-body: the vessel list holds every vessel', options + ' of ' + nVessels);
@@ -194,7 +210,8 @@ async function main() {
     await context.close();
     fs.rmSync(userData, { recursive: true, force: true });
   }
-  console.log('screenshots: ' + path.join(out, 'report-whole-body.png') + ', ' + path.join(out, 'bodymap.png') + ', ' + path.join(out, 'report-cca.png'));
+  console.log('screenshots: ' + path.join(out, 'report-whole-body.png') + ', ' + path.join(out, 'bodymap.png') + ', ' +
+              path.join(out, 'replay.png') + ', ' + path.join(out, 'report-cca.png'));
 }
 
 main().catch((e) => { check(false, 'the browser test ran to its end', e && e.stack || e); }).finally(() => {

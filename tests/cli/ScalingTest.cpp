@@ -55,16 +55,25 @@ TEST(Scaling, WritesMeasuredAndSimulatedCurves) {
 //   T(1) = Σ count × cost = 22795.120 s; S = T(1)/T(p); E = S/p in every row;
 //   lpt at p = 24: three rounds of R tasks, 3·422.218 = 1266.654 s;
 //   M2 at p = 2: 11398.741 s.
+namespace {
+
+/// `scaling --costs bench/paper_table4.json --out DIR` with `o` as given otherwise; scaling.json.
+json replayTable4(const fs::path& dir, hemoloop::cli::ScalingOptions o) {
+  o.costs = HEMOLOOP_SOURCE_DIR "/bench/paper_table4.json";
+  o.out = dir.string();
+  o.quiet = true;
+  EXPECT_EQ(hemoloop::cli::scalingCommand(o), 0);
+  std::ifstream in(dir / "scaling.json");
+  return json::parse(in);
+}
+
+}  // namespace
+
 TEST(ScalingReplay, PaperTable4ForEveryAlgorithm) {
   const fs::path dir = hemoloop::test::scratchDir("scaling-replay");
   hemoloop::cli::ScalingOptions o;
-  o.costs = HEMOLOOP_SOURCE_DIR "/bench/paper_table4.json";
-  o.out = dir.string();
   o.pMax = 8;
-  o.quiet = true;
-  ASSERT_EQ(hemoloop::cli::scalingCommand(o), 0);
-  std::ifstream in(dir / "scaling.json");
-  const json j = json::parse(in);
+  const json j = replayTable4(dir, o);
   ASSERT_TRUE(j.contains("replay"));
   EXPECT_NEAR(j["replay"]["serial_s"].get<double>(), 22795.120, 1e-9);
   EXPECT_DOUBLE_EQ(j["replay"]["overhead_s"].get<double>(), 0.0);
@@ -107,17 +116,11 @@ TEST(ScalingReplay, PaperTable4ForEveryAlgorithm) {
 // --overhead o replaces the file's overhead_s: every one of the 188 unsplit tasks pays it, so
 // T(1) = 22795.120 + 188·o; --p-max beyond 24 extends the curves.
 TEST(ScalingReplay, OverheadAndPMax) {
-  const fs::path dir = hemoloop::test::scratchDir("scaling-replay-overhead");
   hemoloop::cli::ScalingOptions o;
-  o.costs = HEMOLOOP_SOURCE_DIR "/bench/paper_table4.json";
-  o.out = dir.string();
   o.pMax = 30;
   o.overhead = 2.5;
   o.schedulers = {"lpt"};
-  o.quiet = true;
-  ASSERT_EQ(hemoloop::cli::scalingCommand(o), 0);
-  std::ifstream in(dir / "scaling.json");
-  const json j = json::parse(in);
+  const json j = replayTable4(hemoloop::test::scratchDir("scaling-replay-overhead"), o);
   EXPECT_NEAR(j["replay"]["serial_s"].get<double>(), 22795.120 + 188 * 2.5, 1e-9);
   EXPECT_EQ(j["schedulers"].size(), 1u);
   EXPECT_EQ(j["schedulers"]["lpt"]["p"].size(), 30u);

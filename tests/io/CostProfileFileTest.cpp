@@ -34,7 +34,7 @@ const std::string kGood = R"({"tasks": [{"kind": "F", "count": 2, "cost_s": 1.5}
 
 }  // namespace
 
-// bench/paper_table4.json is Table 4 (§5.1) and the counts of §3.4, nothing added.
+// bench/paper_table4.json is Table 4 (§5.1) and the counts of §3.3, nothing added.
 TEST(CostProfileFile, PaperTable4FileHoldsThePapersNumbers) {
   const auto f = io::readCostProfile(test::sourceDir() + "/bench/paper_table4.json");
   ASSERT_EQ(f.profile.kinds.size(), 4u);

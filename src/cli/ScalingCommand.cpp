@@ -1,6 +1,7 @@
 #include "cli/ScalingCommand.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
@@ -90,6 +91,19 @@ bool writeScalingJson(const std::string& dir, const json& doc) {
   }
 }
 
+/// Every name a known scheduler, or the error printed (exit code 1).
+bool knownSchedulers(const std::vector<std::string>& names) {
+  for (const auto& n : names) {
+    try {
+      (void)parallel::makeScheduler(n);
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return false;
+    }
+  }
+  return true;
+}
+
 // The paper's algorithms M1 … M16 (sjf on R tasks cut into k parts), then lpt and steal.
 constexpr int kPaperSplits[] = {1, 2, 4, 8, 16};
 constexpr int kPaperCores = 24;  // the paper's machine: every replay covers p = 1 … 24
@@ -103,7 +117,15 @@ int replayCommand(const ScalingOptions& opt) {
     return 1;
   }
   auto& profile = file.profile;
-  if (opt.overhead) profile.overheadSeconds = *opt.overhead;
+  if (opt.overhead) {
+    if (!std::isfinite(*opt.overhead) || *opt.overhead < 0) {
+      std::cerr << fmt::format("error: --overhead {}: accepted a number of seconds per task, finite and >= 0\n", *opt.overhead);
+      return 1;
+    }
+    profile.overheadSeconds = *opt.overhead;
+  }
+  const std::vector<std::string> names = opt.schedulers.empty() ? parallel::schedulerNames() : opt.schedulers;
+  if (!knownSchedulers(names)) return 1;
   const int pMax = std::max(opt.pMax, kPaperCores);
   const double serial = parallel::serialSeconds(profile);
 
@@ -112,7 +134,6 @@ int replayCommand(const ScalingOptions& opt) {
     int split;
   };
   std::vector<Curve> curves;
-  const std::vector<std::string> names = opt.schedulers.empty() ? parallel::schedulerNames() : opt.schedulers;
   for (const auto& n : names) {
     if (n == "sjf")
       for (int k : kPaperSplits) curves.push_back({fmt::format("M{}", k), n, k});  // fmt, not "M" + string: GCC 12 -Wrestrict
@@ -178,14 +199,7 @@ int scalingCommand(const ScalingOptions& opt) {
     return 1;
   }
   std::vector<std::string> names = opt.schedulers.empty() ? parallel::schedulerNames() : opt.schedulers;
-  for (const auto& n : names) {
-    try {
-      (void)parallel::makeScheduler(n);
-    } catch (const std::invalid_argument& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      return 1;
-    }
-  }
+  if (!knownSchedulers(names)) return 1;
   const int cores = opt.cores > 0 ? opt.cores : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int pMax = std::max(opt.pMax, cores);
   std::ofstream csv;

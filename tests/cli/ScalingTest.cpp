@@ -124,6 +124,11 @@ TEST(ScalingReplay, OverheadAndPMax) {
   EXPECT_NEAR(j["replay"]["serial_s"].get<double>(), 22795.120 + 188 * 2.5, 1e-9);
   EXPECT_EQ(j["schedulers"].size(), 1u);
   EXPECT_EQ(j["schedulers"]["lpt"]["p"].size(), 30u);
+  o.overhead = -1;  // the command line refuses it too; the command itself must not run on it
+  o.costs = HEMOLOOP_SOURCE_DIR "/bench/paper_table4.json";
+  o.out = hemoloop::test::scratchDir("scaling-replay-overhead-bad");
+  o.quiet = true;
+  EXPECT_EQ(hemoloop::cli::scalingCommand(o), 1);
 }
 
 // A bad cost profile: exit 1, the file, the JSON path and the value named, nothing written.

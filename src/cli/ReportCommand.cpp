@@ -12,7 +12,8 @@ namespace hemoloop::cli {
 
 namespace {
 
-bool build(const std::string& dir, bool quiet) {
+template <class Dir>
+bool build(const Dir& dir, const std::string& path, bool quiet) {
   const auto t0 = std::chrono::steady_clock::now();
   try {
     const auto r = io::writeHtmlReport(dir);
@@ -21,7 +22,7 @@ bool build(const std::string& dir, bool quiet) {
                                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     return true;
   } catch (const std::exception& e) {  // OutputError, or anything unexpected in the data
-    std::cerr << "error: the report " << (std::filesystem::path(dir) / "report.html").string()
+    std::cerr << "error: the report " << (std::filesystem::path(path) / "report.html").string()
               << " could not be built: " << e.what() << "\n";
     return false;
   }
@@ -35,12 +36,13 @@ int reportCommand(const std::string& dir, bool quiet) {
     std::cerr << "error: " << dir << " is not a hemoloop run's output directory (it has no summary.json or scaling.json)\n";
     return 2;
   }
-  return build(dir, quiet) ? 0 : 4;
+  return build(dir, dir, quiet) ? 0 : 4;
 }
 
-bool writeRunReport(const std::string& dir, bool quiet) {
-  if (build(dir, quiet)) return true;
-  std::cerr << "(the run's other results are in " << dir << "/; rebuild the report with `hemoloop report " << dir << "`)\n";
+bool writeRunReport(const io::OutputDir& dir, bool quiet) {
+  if (build(dir, dir.path(), quiet)) return true;
+  std::cerr << "(the run's other results are in " << dir.path() << "/; rebuild the report with `hemoloop report "
+            << dir.path() << "`)\n";
   return false;
 }
 

@@ -4,6 +4,8 @@
 
 #include <string>
 
+#include "io/OutputDir.hpp"
+
 namespace hemoloop::cli {
 
 /// Builds DIR/report.html. Exit codes: 0 written; 2 DIR is not a run's output directory (no
@@ -13,6 +15,6 @@ int reportCommand(const std::string& dir, bool quiet);
 
 /// The last step of `hemoloop run`: writes DIR/report.html and returns true, or prints a clear
 /// error (the run's other results stay as they are) and returns false.
-bool writeRunReport(const std::string& dir, bool quiet);
+bool writeRunReport(const io::OutputDir& dir, bool quiet);
 
 }  // namespace hemoloop::cli

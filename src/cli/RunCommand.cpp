@@ -1,12 +1,12 @@
 #include "cli/RunCommand.hpp"
 
-#include <atomic>
 #include <cmath>
-#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fmt/format.h>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <thread>
 
 #include <tbb/global_control.h>
@@ -14,6 +14,8 @@
 #include "coupling/CycleIteration.hpp"
 #include "coupling/Simulation.hpp"
 #include "cli/ReportCommand.hpp"
+#include "cli/RunFolder.hpp"
+#include "cli/StopSignal.hpp"
 #include "cli/Summary.hpp"
 #include "cli/ScalingCommand.hpp"
 #include "io/CycleCsv.hpp"
@@ -60,37 +62,129 @@ class StatsSink final : public coupling::ProbeSink {
   std::vector<Stats> stats;
 };
 
-std::atomic<bool> gStop{false};
-extern "C" void onStopSignal(int) { gStop.store(true); }
+/// The bytes of the model file (hashed into the checkpoint); "" if unreadable (the loader then
+/// says why).
+std::string fileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string hex(std::uint64_t h) { return fmt::format("{:016x}", h); }
+
+/// A value of the checkpoint's description, of the type and range the command line accepts.
+double resumedNumber(const json& info, const char* key, double lo, double hi) {
+  const auto it = info.find(key);
+  if (it == info.end() || !it->is_number())
+    throw io::OutputError(fmt::format("checkpoint: '{}' is missing or not a number", key));
+  const double x = it->get<double>();
+  if (!(x >= lo && x <= hi)) throw io::OutputError(fmt::format("checkpoint: '{}' = {:g} is outside [{:g}, {:g}]", key, x, lo, hi));
+  return x;
+}
+std::string resumedText(const json& info, const char* key) {
+  const auto it = info.find(key);
+  if (it == info.end() || !it->is_string()) throw io::OutputError(fmt::format("checkpoint: '{}' is missing or not text", key));
+  return it->get<std::string>();
+}
+
+bool samePath(const std::string& a, const std::string& b) {
+  std::error_code e1, e2;
+  return fs::weakly_canonical(a, e1) == fs::weakly_canonical(b, e2);
+}
+
+/// --resume DIR: the options given with it must be the checkpoint's (or not change the
+/// computation: --threads, --quiet); returns the refusal, or "".
+std::string checkResumeOptions(const RunOptions& opt, const json& info) {
+  auto differs = [](const std::string& name, const std::string& given, const std::string& was) {
+    return fmt::format("{} {} differs from the checkpoint's {}: a resumed run continues with its own model and options",
+                       name, given, was);
+  };
+  for (const auto& name : opt.given) {
+    if (name == "--resume" || name == "--threads" || name == "--quiet") continue;
+    if (name == "model") {
+      if (!samePath(opt.model, resumedText(info, "model_file"))) return differs("the model file", opt.model, resumedText(info, "model_file"));
+    } else if (name == "--out") {
+      if (!samePath(opt.out, opt.resume)) return differs("--out", opt.out, opt.resume);
+    } else if (name == "--dx" || name == "--cfl" || name == "--cycles" || name == "--checkpoint-every") {
+      const std::string key = name == "--checkpoint-every" ? "checkpoint_every" : name.substr(2);
+      const double given = name == "--dx" ? *opt.dx : name == "--cfl" ? *opt.cfl : name == "--cycles" ? double(*opt.cycles)
+                                                                                    : double(opt.checkpointEvery);
+      const double was = resumedNumber(info, key.c_str(), -1e300, 1e300);
+      if (given != was) return differs(name, fmt::format("{:g}", given), fmt::format("{:g}", was));
+    } else if (name == "--time-stepping") {
+      if (opt.timeStepping != resumedText(info, "time_stepping"))
+        return differs(name, opt.timeStepping, resumedText(info, "time_stepping"));
+    } else {
+      return fmt::format("{} cannot be combined with --resume (a resumed run continues the checkpoint's periodic "
+                         "monolithic run with its own options)", name);
+    }
+  }
+  return "";
+}
+
+/// What the computation depends on besides the model file: hashed into the checkpoint, and
+/// compared key by key on --resume.
+json computationOptions(const model::Model& m, const char* stepping, int maxCycles) {
+  return {{"dx", m.numerics.dx}, {"cfl", m.numerics.cfl}, {"time_stepping", stepping},
+          {"coupling_dt_s", m.numerics.couplingDt}, {"time_step_s", m.numerics.timeStep ? json(*m.numerics.timeStep) : json()},
+          {"tolerance", m.run.tolerance}, {"cycles", maxCycles}, {"period_s", *m.run.period},
+          {"output_interval_s", m.run.outputInterval}};
+}
 
 }  // namespace
 
 int runCommand(const RunOptions& optIn) {
   RunOptions opt = optIn;
-  // --resume DIR: the options and model of the run that wrote the checkpoint.
+  const std::atomic<bool>& stop = installStopSignals();
+  // The folder first: locked, and a new run's only (--resume: the checkpoint's own).
+  std::optional<RunFolder> folder;
   std::optional<coupling::Simulation::PeriodicState> resumeState;
-  if (!opt.resume.empty()) {
-    json info;
+  json info;
+  try {
+    folder.emplace(opt.resume.empty() ? opt.out : opt.resume, opt.overwrite, !opt.resume.empty());
+    if (!opt.resume.empty()) resumeState = io::readCheckpoint(folder->dir(), info);
+  } catch (const io::OutputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 4;
+  }
+  if (!folder->note().empty() && !opt.quiet) std::cerr << "note: " << folder->note() << "\n";
+  if (resumeState) {
     try {
-      resumeState = io::readCheckpoint(opt.resume, info);
+      if (const auto refusal = checkResumeOptions(opt, info); !refusal.empty()) {
+        std::cerr << "error: --resume " << opt.resume << ": " << refusal << "\n";
+        return 2;
+      }
+      opt.out = opt.resume;
+      opt.model = resumedText(info, "model_file");
+      opt.dx = resumedNumber(info, "dx", 1e-300, 1e300);
+      opt.cfl = resumedNumber(info, "cfl", 1e-6, 1.0);
+      opt.timeStepping = resumedText(info, "time_stepping");
+      if (opt.timeStepping != "global" && opt.timeStepping != "local")
+        throw io::OutputError(fmt::format("checkpoint: 'time_stepping' = \"{}\" is neither global nor local", opt.timeStepping));
+      opt.tolerance = resumedNumber(info, "tolerance", 0, 1e300);
+      opt.cycles = static_cast<int>(resumedNumber(info, "cycles", resumeState->cyclesDone, 1e9));
+      opt.checkpointEvery = static_cast<int>(resumedNumber(info, "checkpoint_every", 0, 1e9));
+      if (info.value("completed", false) == true) {
+        std::cerr << fmt::format("hemoloop: the run in {} completed after {:g} cycles; nothing to resume (its results "
+                                 "are there)\n", opt.resume, resumedNumber(info, "cycles_completed", 1, 1e9));
+        return 0;
+      }
     } catch (const io::OutputError& e) {
-      std::cerr << "error: " << e.what() << "\n";
+      std::cerr << "error: " << folder->dir().pathOf("checkpoint.bin") << ": " << e.what() << "\n";
       return 4;
     }
-    opt.out = opt.resume;
-    opt.model = info.value("model_file", "");
-    if (info.contains("dx")) opt.dx = info["dx"].get<double>();
-    if (info.contains("cfl")) opt.cfl = info["cfl"].get<double>();
-    if (info.contains("time_stepping")) opt.timeStepping = info["time_stepping"].get<std::string>();
-    if (info.contains("tolerance")) opt.tolerance = info["tolerance"].get<double>();
-    if (info.contains("cycles")) opt.cycles = info["cycles"].get<int>();
-    opt.checkpointEvery = info.value("checkpoint_every", opt.checkpointEvery);
     if (!opt.quiet)
       std::cerr << fmt::format("hemoloop: resuming {} from its checkpoint after cycle {}\n", opt.resume, resumeState->cyclesDone);
   }
-  std::signal(SIGINT, onStopSignal);
-  std::signal(SIGTERM, onStopSignal);
   const std::string file = opt.model.empty() ? defaultModelPath() : opt.model;
+  const std::string modelHash = hex(io::hashBytes(fileBytes(file)));
+  if (resumeState && modelHash != info.value("model_hash", std::string())) {
+    std::cerr << fmt::format("error: --resume {}: the model file {} changed since the checkpoint was written (hash {} "
+                             "then, {} now); rerun from the start\n", opt.resume, file,
+                             info.value("model_hash", std::string("missing")), modelHash);
+    return 4;
+  }
   model::Model m;
   const char* stepping = "global";
   try {
@@ -110,13 +204,6 @@ int runCommand(const RunOptions& optIn) {
   }
   const int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
-
-  try {
-    io::prepareOutputDirectory(opt.out);
-  } catch (const io::OutputError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 4;
-  }
 
   std::optional<coupling::Simulation> sim;
   try {
@@ -141,78 +228,95 @@ int runCommand(const RunOptions& optIn) {
       return 1;
     }
   }
+  const bool periodic = m.run.period.has_value() && !opt.duration;  // --duration: a fixed-length run
+  // The iteration passes information one subsystem per iteration, so it needs many more
+  // iterations than the time march needs cycles (whole body: ~80 to J < 0.05): without
+  // --cycles it may take up to kIterationLimit.
+  constexpr int kIterationLimit = 300;
+  const int maxCycles = iteration && !opt.cycles ? std::max(m.run.cycles.value_or(30), kIterationLimit)
+                                                 : m.run.cycles.value_or(30);
+  // What a resumed run needs to be the same run; the state itself goes to checkpoint.bin.
+  const json computation = periodic ? computationOptions(m, stepping, maxCycles) : json();
+  const json checkpointInfo = {{"model_file", fs::absolute(file).string()}, {"model_hash", modelHash},
+                               {"dx", m.numerics.dx}, {"cfl", m.numerics.cfl}, {"time_stepping", stepping},
+                               {"tolerance", m.run.tolerance}, {"cycles", maxCycles},
+                               {"checkpoint_every", opt.checkpointEvery}, {"computation", computation},
+                               {"computation_hash", hex(io::hashBytes(computation.dump()))}};
+  if (resumeState && info.value("computation", json()) != computation) {
+    std::string keys;
+    const json was = info.value("computation", json::object());
+    for (const auto& [k, v] : computation.items())
+      if (!was.is_object() || was.value(k, json()) != v)
+        keys += fmt::format("{}{} ({} then, {} now)", keys.empty() ? "" : ", ", k,
+                            was.is_object() ? was.value(k, json()).dump() : "?", v.dump());
+    std::cerr << fmt::format("error: --resume {}: the computation's options differ from the checkpoint's: {}\n",
+                             opt.resume, keys);
+    return 4;
+  }
+  const io::OutputDir& dir = folder->dir();
   std::vector<std::string> names;
   for (const auto& p : m.probes) names.push_back(p.name);
   json summary = {{"model", m.name}, {"model_file", fs::absolute(file).string()}, {"coupling", "monolithic"},
                   {"threads", threads}};
-  int code = 0;
+  using End = coupling::Simulation::PeriodicReport::End;
+  End end = End::Completed;
+  std::string failure;
+  std::optional<coupling::Simulation::PeriodicState> lastBoundary = resumeState;
+  bool checkpointWritten = resumeState.has_value();
   try {
-    io::ProbeCsvWriter csv((fs::path(opt.out) / "probes.csv").string(), names);
+    folder->setStatus("running", {{"command", "run"}, {"model_file", fs::absolute(file).string()}});
+    io::ProbeCsvWriter csv(dir, "probes.csv", names);
     StatsSink stats(csv, names.size());
     if (!opt.quiet)
       std::cerr << fmt::format("hemoloop: {} ({} vessels), {:g} s simulated, output in {}/\n", m.name, m.vessels.size(),
                                m.run.duration, opt.out);
     coupling::RunReport rep;
-    std::string failure;
-    const bool periodic = m.run.period.has_value() && !opt.duration;  // --duration: a fixed-length run
-    try {
-      if (periodic) {
-        // The iteration passes information one subsystem per iteration, so it needs many more
-        // iterations than the time march needs cycles (whole body: ~80 to J < 0.05): without
-        // --cycles it may take up to kIterationLimit.
-        constexpr int kIterationLimit = 300;
-        const int maxCycles = iteration && !opt.cycles ? std::max(m.run.cycles.value_or(30), kIterationLimit)
-                                                       : m.run.cycles.value_or(30);
-        if (!opt.quiet)
-          std::cerr << fmt::format("  periodic run: period {:g} s, at most {} {}, stop at J < {:g}\n", *m.run.period,
-                                   maxCycles, iteration ? "iterations" : "cycles", m.run.tolerance);
-        double wallSoFar = 0;
-        // What a resumed run needs to be the same run; the state itself goes to checkpoint.bin.
-        const json checkpointInfo = {{"model_file", fs::absolute(file).string()}, {"dx", m.numerics.dx},
-                                     {"cfl", m.numerics.cfl}, {"time_stepping", stepping},
-                                     {"tolerance", m.run.tolerance}, {"cycles", maxCycles},
-                                     {"checkpoint_every", opt.checkpointEvery}};
-        std::optional<coupling::Simulation::PeriodicState> lastBoundary;
-        coupling::Simulation::PeriodicReport pr;
-        auto onCycle = [&](const coupling::Simulation::CycleInfo& c) {
-          wallSoFar += c.wallSeconds;
-          if (opt.quiet) return;
-          const double left = (maxCycles - c.cycle) * wallSoFar / c.cycle;
-          // The iteration does not conserve volume by itself: show its drift and the correction.
-          const std::string vol =
-              iteration ? fmt::format("  V = {:.2f} ml (dP = {:+.3g} Pa)", iteration->timings().back().volume * 1e6,
-                                      iteration->timings().back().volumeShift)
-                        : std::string();
-          std::cerr << fmt::format("  cycle {:3d}  J = {:<10}  {:.2f} s  (at most {:.0f} s left){}\n", c.cycle,
-                                   std::isnan(c.J) ? std::string("-") : fmt::format("{:.3e}", c.J), c.wallSeconds, left,
-                                   vol);
-        };
-        try {
-          if (iteration) {
-            // --coupling iteration (eq. 25): the same report, so everything below is shared.
-            pr = iteration->runPeriodic(maxCycles, m.run.tolerance, onCycle);
-            summary["coupling"] = "iteration";
-            summary["parallel"] = iterationTimingsJson(*iteration);
-          } else
-          pr = sim->runPeriodic(*m.run.period, maxCycles, m.run.tolerance, onCycle, resumeState ? &*resumeState : nullptr, [&](const coupling::Simulation::PeriodicState& st) {
-            lastBoundary = st;
-            if (opt.checkpointEvery > 0 && st.cyclesDone % opt.checkpointEvery == 0)
-              io::writeCheckpoint(opt.out, st, checkpointInfo);
-          }, &gStop);
-        } catch (const coupling::Interrupted& e) {
-          if (lastBoundary) io::writeCheckpoint(opt.out, *lastBoundary, checkpointInfo);
-          std::cerr << fmt::format("\nhemoloop: {}; {}. Continue with: hemoloop run --resume {}\n", e.what(),
-                                   lastBoundary ? fmt::format("checkpoint after cycle {} written", lastBoundary->cyclesDone)
-                                                : std::string("no whole cycle yet, nothing to resume"),
-                                   opt.out);
-          return 130;
-        }
-        rep = pr.run;
-        for (std::size_t k = 0; k < pr.lastTimes.size(); ++k) stats.sample(pr.lastTimes[k], pr.lastProbes[k]);
-        summary.update(periodicSummary(m, pr));
-        summary["tolerance"] = m.run.tolerance;
-        summary["period_s"] = *m.run.period;
-        summary["probes_csv_holds"] = "last cycle, t_s from its start";
+    if (periodic) {
+      if (!opt.quiet)
+        std::cerr << fmt::format("  periodic run: period {:g} s, at most {} {}, stop at J < {:g}\n", *m.run.period,
+                                 maxCycles, iteration ? "iterations" : "cycles", m.run.tolerance);
+      double wallSoFar = 0;
+      coupling::Simulation::PeriodicReport pr;
+      auto onCycle = [&](const coupling::Simulation::CycleInfo& c) {
+        wallSoFar += c.wallSeconds;
+        if (opt.quiet) return;
+        const double left = (maxCycles - c.cycle) * wallSoFar / c.cycle;
+        // The iteration does not conserve volume by itself: show its drift and the correction.
+        const std::string vol =
+            iteration ? fmt::format("  V = {:.2f} ml (dP = {:+.3g} Pa)", iteration->timings().back().volume * 1e6,
+                                    iteration->timings().back().volumeShift)
+                      : std::string();
+        std::cerr << fmt::format("  cycle {:3d}  J = {:<10}  {:.2f} s  (at most {:.0f} s left){}\n", c.cycle,
+                                 std::isnan(c.J) ? std::string("-") : fmt::format("{:.3e}", c.J), c.wallSeconds, left,
+                                 vol);
+      };
+      if (iteration) {
+        // --coupling iteration (eq. 25): the same report, so everything below is shared.
+        pr = iteration->runPeriodic(maxCycles, m.run.tolerance, onCycle, &stop);
+        summary["coupling"] = "iteration";
+        summary["parallel"] = iterationTimingsJson(*iteration);
+      } else
+        pr = sim->runPeriodic(*m.run.period, maxCycles, m.run.tolerance, onCycle, resumeState ? &*resumeState : nullptr,
+                              [&](const coupling::Simulation::PeriodicState& st) {
+                                lastBoundary = st;
+                                if (opt.checkpointEvery > 0 && st.cyclesDone % opt.checkpointEvery == 0) {
+                                  io::writeCheckpoint(dir, st, checkpointInfo);
+                                  checkpointWritten = true;
+                                }
+                              }, &stop);
+      end = pr.end, failure = pr.error;
+      if (end == End::Interrupted && lastBoundary) {
+        io::writeCheckpoint(dir, *lastBoundary, checkpointInfo);
+        checkpointWritten = true;
+      }
+      rep = pr.run;
+      for (std::size_t k = 0; k < pr.lastTimes.size(); ++k) stats.sample(pr.lastTimes[k], pr.lastProbes[k]);
+      summary.update(periodicSummary(m, pr));
+      summary["tolerance"] = m.run.tolerance;
+      summary["period_s"] = *m.run.period;
+      summary["probes_csv_holds"] = pr.last.samples() ? "last complete cycle, t_s from its start" : "nothing (no complete cycle)";
+      summary["results_h5"] = pr.last.samples() > 0;
+      if (pr.last.samples()) {
         io::ResultsMeta meta;
         meta.model = m.name;
         for (const auto& v : m.vessels) meta.vesselIds.push_back(v.id), meta.vesselNames.push_back(v.name);
@@ -220,23 +324,27 @@ int runCommand(const RunOptions& optIn) {
         if (m.heart)
           for (const auto& c : m.heart->compartments) meta.pulmonaryIds.push_back(c.id);
         meta.J = pr.J;
-        io::writeResultsHdf5((fs::path(opt.out) / "results.h5").string(), pr.last, meta);
-        if (!m.beds.empty()) io::writeBedsCsv((fs::path(opt.out) / "beds.csv").string(), pr.last, meta.bedIds);
-        if (pr.last.hasHeart) io::writeHeartCsv((fs::path(opt.out) / "heart.csv").string(), pr.last, meta.pulmonaryIds);
-      } else {
+        io::writeResultsHdf5(dir, "results.h5", pr.last, meta);
+        if (!m.beds.empty()) io::writeBedsCsv(dir, "beds.csv", pr.last, meta.bedIds);
+        if (pr.last.hasHeart) io::writeHeartCsv(dir, "heart.csv", pr.last, meta.pulmonaryIds);
+      }
+    } else {
+      try {
         rep = sim->run(m.run.duration, &stats, [&](double t, double T) {
           if (!opt.quiet) std::cerr << fmt::format("\r  t = {:.4f} / {:.4f} s", t, T) << std::flush;
-        });
-        if (!opt.quiet) std::cerr << "\n";
-        summary["probes_csv_holds"] = "whole run";
+        }, &stop);
+      } catch (const coupling::SimulationError& e) {
+        end = End::Failed, failure = e.what();
+      } catch (const coupling::Interrupted& e) {
+        end = End::Interrupted, failure = e.what();
       }
-    } catch (const coupling::SimulationError& e) {
-      failure = e.what();
-      code = 3;
+      if (!opt.quiet) std::cerr << "\n";
+      summary["probes_csv_holds"] = end == End::Completed ? "whole run" : "the run up to where it ended";
     }
     csv.close();
-    summary["status"] = code == 0 ? "completed" : "failed";
-    if (code != 0) summary["error"] = failure;
+    const char* status = end == End::Completed ? "completed" : end == End::Failed ? "failed" : "interrupted";
+    summary["status"] = status;
+    if (end != End::Completed) summary["error"] = failure;
     summary["simulated_seconds"] = sim->network().time();
     summary["grid_nodes"] = sim->network().gridNodes();
     summary["time_steps"] = rep.steps;
@@ -258,17 +366,39 @@ int runCommand(const RunOptions& optIn) {
     summary["probes"] = probes;
     if (iteration) summary["simulated_seconds"] = iteration->iterations() * iteration->period();
     if (!m.metadata.is_null()) summary["metadata"] = m.metadata;
-    io::writeJsonAtomically((fs::path(opt.out) / "summary.json").string(), summary);
-    if (code != 0) {
-      std::cerr << "\nerror: " << failure << "\n(results up to the failure are in " << opt.out << "/)\n";
-      writeRunReport(opt.out, opt.quiet);  // DIR/report.html of what there is; the exit code stays the run's
-      return code;
+    io::writeJsonAtomically(dir, "summary.json", summary);
+    const bool reportOk = writeRunReport(dir, opt.quiet);  // DIR/report.html of what there is
+    json extra = {{"command", "run"}, {"model_file", fs::absolute(file).string()}};
+    if (end != End::Completed) extra["error"] = failure;
+    folder->setStatus(status, extra);
+    if (end == End::Completed && checkpointWritten && lastBoundary) {
+      // Marked, so that a --resume of a finished run only says so.
+      json done = checkpointInfo;
+      done["completed"] = true;
+      done["cycles_completed"] = summary.value("cycles", 0);
+      io::writeCheckpoint(dir, *lastBoundary, done);
     }
+    if (end == End::Failed) {
+      std::cerr << "\nerror: " << failure << "\n(results up to the last complete cycle are in " << opt.out << "/)\n";
+      return 3;
+    }
+    if (end == End::Interrupted) {
+      std::cerr << fmt::format("\nhemoloop: {}; results so far written, {}/status.json says interrupted; {}\n", failure,
+                               opt.out,
+                               lastBoundary ? fmt::format("checkpoint after cycle {} written. Continue with: hemoloop run "
+                                                          "--resume {}", lastBoundary->cyclesDone, opt.out)
+                                            : std::string("no checkpoint to resume from"));
+      return kInterruptedExit;
+    }
+    if (!reportOk) return 4;  // a failure is printed, the results stay
   } catch (const io::OutputError& e) {
     std::cerr << "error: " << e.what() << "\n";
+    try {
+      folder->setStatus("failed", {{"command", "run"}, {"error", e.what()}});
+    } catch (const io::OutputError&) {  // the disk that failed may refuse this too: the message above stands
+    }
     return 4;
   }
-  if (!writeRunReport(opt.out, opt.quiet)) return 4;  // DIR/report.html; a failure is printed, the results stay
   if (!opt.quiet) std::cerr << fmt::format("done: {}/probes.csv, {}/summary.json\n", opt.out, opt.out);
   return 0;
 }

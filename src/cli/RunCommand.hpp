@@ -3,6 +3,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace hemoloop::cli {
 
@@ -24,10 +25,19 @@ struct RunOptions {
   int split = 1;
   std::string exchange = "characteristic";  ///< --coupling iteration: 1D–0D exchange (see CycleIteration.hpp)
   bool volumeCorrection = true;             ///< --coupling iteration: restore the start volume each iteration
+  bool overwrite = false;  ///< remove another run's files from DIR first (else DIR must hold none)
+  std::vector<std::string> given;  ///< the options given on the command line ("--cycles", "model"): checked against --resume
 };
 
-/// Exit codes: 0 done, 1 bad model, 3 the run failed (non-physical state), 4 output failed,
-/// 130 interrupted by SIGINT/SIGTERM (a checkpoint of the last whole cycle is left in DIR).
+/// The most worker threads and junction-task parts a run or scaling run accepts: both size
+/// memory and threads, and far more than any machine this runs on uses.
+constexpr int kMaxThreads = 1024, kMaxSplit = 1024;
+
+/// Exit codes: 0 done, 1 bad model, 2 bad options (also given with --resume and differing from
+/// the checkpoint's), 3 the run failed (non-physical state; results of the last whole cycle
+/// kept), 4 output failed (also: DIR in use, holding another run's results, a link; a corrupt
+/// checkpoint, or one of another model file), 130 interrupted by SIGINT/SIGTERM (what exists is
+/// written, a checkpoint of the last whole cycle is left in DIR).
 int runCommand(const RunOptions& opt);
 
 /// The model `hemoloop run` uses when none is given.

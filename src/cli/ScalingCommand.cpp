@@ -2,13 +2,16 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 #include <fmt/format.h>
-#include <fstream>
 #include <iostream>
 #include <thread>
 
 #include "cli/RunCommand.hpp"
+#include "cli/RunFolder.hpp"
+#include "cli/StopSignal.hpp"
 #include "io/JsonFile.hpp"
+#include "io/ProbeCsvWriter.hpp"  // OutputError
 #include "model/ModelLoader.hpp"
 #include "parallel/Metrics.hpp"
 #include "parallel/ScheduleSimulator.hpp"
@@ -35,6 +38,7 @@ json iterationTimingsJson(const coupling::CycleIteration& it) {
 }
 
 int scalingCommand(const ScalingOptions& opt) {
+  const std::atomic<bool>& stop = installStopSignals();
   const std::string file = opt.model.empty() ? defaultModelPath() : opt.model;
   model::Model m;
   try {
@@ -58,28 +62,28 @@ int scalingCommand(const ScalingOptions& opt) {
   }
   const int cores = opt.cores > 0 ? opt.cores : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int pMax = std::max(opt.pMax, cores);
+  std::optional<RunFolder> folder;
   try {
-    fs::create_directories(opt.out);
-  } catch (const std::exception& e) {
-    std::cerr << "error: cannot create " << opt.out << ": " << e.what() << "\n";
+    folder.emplace(opt.out, opt.overwrite, false);
+    folder->setStatus("running", {{"command", "scaling"}, {"model_file", fs::absolute(file).string()}});
+  } catch (const io::OutputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
     return 4;
   }
   json out = {{"model", m.name}, {"model_file", fs::absolute(file).string()}, {"split", opt.split},
               {"iterations_per_measurement", opt.iterations}, {"cores_measured", cores}, {"p_max", pMax}};
   json scheds = json::object(), check = json::object();
-  std::ofstream csv(fs::path(opt.out) / "scaling.csv");
-  if (!csv) {
-    std::cerr << "error: cannot write " << (fs::path(opt.out) / "scaling.csv").string() << "\n";
-    return 4;
-  }
-  csv << "scheduler,p,measured,makespan_s,S,E,C_Loss,C_Var\n";
+  std::string csv;  // written with scaling.json at the end, atomically
+  csv += "scheduler,p,measured,makespan_s,S,E,C_Loss,C_Var\n";
+  std::string status = "completed";
   for (const auto& name : names) {
     std::vector<coupling::IterationTiming> measured;
     try {
       for (int p = 1; p <= cores; ++p) {
         coupling::CycleIteration it(m, {name, p, opt.split});
         coupling::IterationTiming last;
-        for (int k = 0; k < std::max(1, opt.iterations); ++k) last = it.iterate(nullptr);
+        for (int k = 0; k < std::max(1, opt.iterations) && !stop.load(); ++k) last = it.iterate(nullptr);
+        if (stop.load()) break;  // an iteration is the safe point: this measurement is incomplete
         measured.push_back(std::move(last));
         if (!opt.quiet)
           std::cerr << fmt::format("  {:<5} p = {:2d}: T = {:.3f} s, C_Loss = {:.1f} %\n", name, p, measured.back().makespan,
@@ -87,7 +91,15 @@ int scalingCommand(const ScalingOptions& opt) {
       }
     } catch (const coupling::SimulationError& e) {
       std::cerr << "error: " << e.what() << "\n";
+      try {
+        folder->setStatus("failed", {{"command", "scaling"}, {"error", e.what()}});
+      } catch (const io::OutputError&) {  // the error above is the one to report
+      }
       return 3;
+    }
+    if (stop.load()) {
+      status = "interrupted";
+      break;
     }
     const auto sched = parallel::makeScheduler(name);
     const auto sim = parallel::ScheduleSimulator::fromReport(measured.front().report);
@@ -108,7 +120,7 @@ int scalingCommand(const ScalingOptions& opt) {
       }
       s["p"].push_back(p), s["S"].push_back(S), s["E"].push_back(E), s["C_Loss"].push_back(cl), s["C_Var"].push_back(cv);
       s["measured"].push_back(meas), s["makespan_s"].push_back(T);
-      csv << fmt::format("{},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", name, p, meas ? 1 : 0, T, S, E, cl, cv);
+      csv += fmt::format("{},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", name, p, meas ? 1 : 0, T, S, E, cl, cv);
     }
     scheds[name] = s;
     if (cores >= 2) {
@@ -121,11 +133,18 @@ int scalingCommand(const ScalingOptions& opt) {
   }
   out["schedulers"] = scheds;
   out["p2_check"] = check;
+  out["status"] = status;
   try {
-    io::writeJsonAtomically((fs::path(opt.out) / "scaling.json").string(), out);
-  } catch (const std::exception& e) {
+    folder->dir().write("scaling.csv", csv);
+    io::writeJsonAtomically(folder->dir(), "scaling.json", out);
+    folder->setStatus(status, {{"command", "scaling"}, {"model_file", fs::absolute(file).string()}});
+  } catch (const io::OutputError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 4;
+  }
+  if (status == "interrupted") {
+    std::cerr << fmt::format("hemoloop scaling: interrupted; the schedulers measured so far are in {}/\n", opt.out);
+    return kInterruptedExit;
   }
   if (!opt.quiet) std::cerr << fmt::format("done: {}/scaling.csv, {}/scaling.json\n", opt.out, opt.out);
   return 0;

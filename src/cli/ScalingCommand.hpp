@@ -23,9 +23,14 @@ struct ScalingOptions {
   int split = 1;              ///< R tasks cut into this many parts (the paper's Mk)
   std::vector<std::string> schedulers;  ///< empty: all
   bool quiet = false;
+  bool overwrite = false;  ///< remove another run's files from DIR first
 };
 
-/// Exit codes: 0 done, 1 bad model or option, 3 the run failed, 4 output failed.
+/// --cores starts that many workers per measurement, --p-max sizes the simulated schedules.
+constexpr int kMaxCores = 256, kMaxSimulatedP = 4096;
+
+/// Exit codes: 0 done, 1 bad model or option, 3 the run failed, 4 output failed (or DIR in use
+/// or holding another run's results), 130 interrupted (what was measured is written).
 int scalingCommand(const ScalingOptions& opt);
 
 /// summary.json's "parallel" block of an iteration run: scheduler, p, split, and per iteration

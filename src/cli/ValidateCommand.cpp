@@ -3,14 +3,20 @@
 #include <fmt/format.h>
 #include <iostream>
 
+#include "cli/StopSignal.hpp"
 #include "coupling/Simulation.hpp"
 #include "model/ModelLoader.hpp"
 
 namespace hemoloop::cli {
 
 int validateCommand(const std::vector<std::string>& files) {
+  const std::atomic<bool>& stop = installStopSignals();
   int bad = 0;
   for (const auto& f : files) {
+    if (stop.load()) {  // between files: what was checked is printed
+      std::cout << "interrupted\n";
+      return kInterruptedExit;
+    }
     try {
       const auto m = model::loadModelFile(f);
       coupling::Simulation sim(m);  // grid, stable step, forced-step check

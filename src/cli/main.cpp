@@ -1,6 +1,10 @@
 // hemoloop command line. Each subcommand's --help says what it does and what it writes.
 #include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdlib>
+#include <fmt/format.h>
 #include <iostream>
+#include <limits>
 
 #include "cli/CompareCommand.hpp"
 #include "cli/ReportCommand.hpp"
@@ -9,6 +13,28 @@
 #include "cli/ValidateCommand.hpp"
 #include "model/ModelLoader.hpp"
 #include "model/OpenBFImporter.hpp"
+
+namespace {
+
+/// A number in [lo, hi] ((lo, hi] when `open`), its refusal printed with {:g}: CLI11's own range
+/// checks print doubles in full (309 digits for 1.8e308).
+CLI::Validator within(double lo, double hi, bool open = false) {
+  const std::string range = fmt::format("{}{:g}, {:g}]", open ? "(" : "[", lo, hi);
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double x = std::strtod(text.c_str(), &end);
+        if (end == text.c_str() || *end != '\0') return fmt::format("'{}' is not a number", text);
+        if (std::isnan(x) || x > hi || x < lo || (open && x == lo)) return fmt::format("{:g} is outside {}", x, range);
+        return {};
+      },
+      "in " + range);
+}
+constexpr double kInf = std::numeric_limits<double>::infinity();
+CLI::Validator positive() { return within(0, kInf, true); }
+CLI::Validator nonNegative() { return within(0, kInf); }
+
+}  // namespace
 
 static int mainImpl(int argc, char** argv) {
   using hemoloop::cli::RunOptions;
@@ -30,30 +56,37 @@ static int mainImpl(int argc, char** argv) {
   run->add_option("model", ro.model, "Model file (.json, or an openBF .yaml/.yml, imported on the fly). Default: the built-in whole-body model.")
       ->check(CLI::ExistingFile);
   run->add_option("-o,--out", ro.out, "Output directory, created if missing.")->capture_default_str();
-  run->add_option("-j,--threads", ro.threads, "Worker threads (0 = all cores). Results do not depend on it.")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
-  run->add_option("--dx", ro.dx, "Override the grid spacing [m] (actual spacing <= this, >= 10 cells per vessel).")
-      ->check(CLI::PositiveNumber);
+  run->add_option("-j,--threads", ro.threads,
+                  fmt::format("Worker threads (0 = all cores, at most {}). Results do not depend on it.",
+                              hemoloop::cli::kMaxThreads))
+      ->check(within(0, hemoloop::cli::kMaxThreads))->capture_default_str();
+  run->add_option("--dx", ro.dx, "Override the grid spacing [m] (actual spacing <= this, >= 10 cells per vessel; at least\n"
+                                 "1e-05 m: it sizes the grid).")
+      ->check(within(1e-5, kInf));
   run->add_option("--cfl", ro.cfl, "Override the Courant number of the automatic step (0 < cfl <= 1).")
-      ->check(CLI::Range(1e-6, 1.0));
+      ->check(within(1e-6, 1.0));
   run->add_option("--time-stepping", ro.timeStepping,
                   "Override numerics.time_stepping: global (every vessel the network's smallest stable step, coupled "
                   "every step) or local (each vessel its own stable step, coupled every coupling_dt_s; faster, first "
                   "order in coupling_dt_s at the couplings).")
       ->check(CLI::IsMember({"global", "local"}));
   run->add_option("--duration", ro.duration, "Run for this simulated time [s] instead of cycles to convergence (fixed-length run).")
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   run->add_option("--cycles", ro.cycles, "Periodic run: at most this many cycles (overrides the model's run.cycles; --coupling\n"
                   "iteration: iterations, default max(run.cycles, 300)).")
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   run->add_flag("-q,--quiet", ro.quiet, "No progress line on stderr.");
+  run->add_flag("--overwrite", ro.overwrite,
+                "DIR may hold another run's results: remove them first (without it such a DIR is refused, so that it\n"
+                "never holds pieces of two runs).");
   run->add_option("--checkpoint-every", ro.checkpointEvery,
                   "Periodic runs: write DIR/checkpoint.bin (+ .json) every N cycles, atomically (0: never). SIGINT and\n"
                   "SIGTERM also leave a checkpoint of the last whole cycle.")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(nonNegative())->capture_default_str();
   run->add_option("--resume", ro.resume,
-                  "Continue the run whose checkpoint is in DIR (same model and options), writing its results there;\n"
-                  "the result is bit-identical to an uninterrupted run.")
+                  "Continue the run whose checkpoint is in DIR, with its model and options (refused if the model file\n"
+                  "changed; other options given must equal the checkpoint's), writing its results there; the result\n"
+                  "is bit-identical to an uninterrupted run. A completed run's checkpoint: says so and does nothing.")
       ->check(CLI::ExistingDirectory);
   run->add_option("--coupling", ro.coupling,
                   "Coupling in time: monolithic (one time march of everything) or iteration (the paper's eq. 25:\n"
@@ -64,9 +97,11 @@ static int mainImpl(int argc, char** argv) {
   run->add_option("--relax", ro.relaxation,
                   "--coupling iteration: under-relax what the subsystems exchange, next = w*new + (1-w)*previous\n"
                   "(1 = eq. 25 as written; the periodic state is the same).")
-      ->check(CLI::Range(0.01, 1.0))->capture_default_str();
-  run->add_option("--split", ro.split, "--coupling iteration: cut each junction (R) task into this many sub-intervals.")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(within(0.01, 1.0))->capture_default_str();
+  run->add_option("--split", ro.split,
+                  fmt::format("--coupling iteration: cut each junction (R) task into this many sub-intervals (at most {}).",
+                              hemoloop::cli::kMaxSplit))
+      ->check(within(1, hemoloop::cli::kMaxSplit))->capture_default_str();
   run->add_option("--exchange", ro.exchange,
                   "--coupling iteration: what the 1D-0D interfaces exchange: characteristic (Riemann invariants, as the\n"
                   "junctions) or primitive (P and Q, Dirichlet-Neumann; diverges on the whole-body model).")
@@ -84,11 +119,16 @@ static int mainImpl(int argc, char** argv) {
   scl->add_option("model", so.model, "Model file. Default: the built-in whole-body model.")->check(CLI::ExistingFile);
   scl->add_option("-o,--out", so.out, "Output directory, created if missing.")->capture_default_str();
   scl->add_option("--iterations", so.iterations, "Iterations per measurement (the last one is timed).")
-      ->check(CLI::PositiveNumber)->capture_default_str();
-  scl->add_option("--cores", so.cores, "Measure p = 1 ... this (0: all cores).")->check(CLI::NonNegativeNumber)->capture_default_str();
-  scl->add_option("--p-max", so.pMax, "Simulate up to this p.")->check(CLI::PositiveNumber)->capture_default_str();
-  scl->add_option("--split", so.split, "Cut each junction (R) task into this many sub-intervals (the paper's Mk).")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(positive())->capture_default_str();
+  scl->add_option("--cores", so.cores, fmt::format("Measure p = 1 ... this (0: all cores; at most {}).", hemoloop::cli::kMaxCores))
+      ->check(within(0, hemoloop::cli::kMaxCores))->capture_default_str();
+  scl->add_option("--p-max", so.pMax, fmt::format("Simulate up to this p (at most {}).", hemoloop::cli::kMaxSimulatedP))
+      ->check(within(1, hemoloop::cli::kMaxSimulatedP))->capture_default_str();
+  scl->add_option("--split", so.split,
+                  fmt::format("Cut each junction (R) task into this many sub-intervals (the paper's Mk; at most {}).",
+                              hemoloop::cli::kMaxSplit))
+      ->check(within(1, hemoloop::cli::kMaxSplit))->capture_default_str();
+  scl->add_flag("--overwrite", so.overwrite, "DIR may hold another run's results: remove them first.");
   scl->add_option("--scheduler", so.schedulers, "Only these schedulers (default: sjf, lpt, steal).")
       ->check(CLI::IsMember({"sjf", "lpt", "steal"}));
   scl->add_flag("-q,--quiet", so.quiet, "No progress on stderr.");
@@ -132,9 +172,14 @@ static int mainImpl(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version exit 0; every other parse error is a bad command line: 2 (README).
+    return app.exit(e) == 0 ? 0 : 2;
   }
-  if (run->parsed()) return hemoloop::cli::runCommand(ro);
+  if (run->parsed()) {
+    for (const auto* o : run->get_options())
+      if (o->count() > 0) ro.given.push_back(o->get_name());
+    return hemoloop::cli::runCommand(ro);
+  }
   if (scl->parsed()) return hemoloop::cli::scalingCommand(so);
   if (cmp->parsed()) return hemoloop::cli::compareCommand(co);
   if (val->parsed()) return hemoloop::cli::validateCommand(validateFiles);

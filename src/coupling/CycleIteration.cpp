@@ -662,15 +662,22 @@ double CycleIteration::volume() const {
 }
 
 Simulation::PeriodicReport CycleIteration::runPeriodic(int maxIterations, double tol,
-                                                       const Simulation::CycleProgress& progress) {
+                                                       const Simulation::CycleProgress& progress,
+                                                       const std::atomic<bool>* stop) {
   Simulation::PeriodicReport rep;
   rep.run.volumeStart = volume();
   rep.run.minStep = INFINITY;
   analysis::CycleSignals prevSignals;
-  CycleRecord cur;
+  CycleRecord cur, done;  // the iteration under way, the last complete one
   for (int k = 1; k <= maxIterations; ++k) {
     const auto w0 = std::chrono::steady_clock::now();
-    iterate(&cur);
+    // An iteration is the safe point: its tasks run to the end once started.
+    if (!rep.cycle([&] {
+          if (stop && stop->load()) throw Interrupted(fmt::format("interrupted before iteration {}", k));
+          iterate(&cur);
+        }))
+      break;
+    std::swap(cur, done);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
     long long maxSteps = 0;
     for (std::size_t v = 0; v < vessels_.size(); ++v) {
@@ -683,7 +690,7 @@ Simulation::PeriodicReport CycleIteration::runPeriodic(int maxIterations, double
     rep.run.wallSeconds += wall;
     rep.cycles = k;
     rep.cycleWallSeconds.push_back(wall);
-    auto signals = cur.convergenceSignals();
+    auto signals = done.convergenceSignals();
     double J = NAN;
     if (k > 1) {
       J = analysis::cycleChange(prevSignals, signals);
@@ -696,7 +703,7 @@ Simulation::PeriodicReport CycleIteration::runPeriodic(int maxIterations, double
       break;
     }
   }
-  rep.keepLastCycle(std::move(cur));
+  rep.keepLastCycle(std::move(done));
   rep.run.endTime = t0_;
   rep.run.volumeEnd = volume();
   int nodes = 0;

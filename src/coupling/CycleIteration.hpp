@@ -106,8 +106,10 @@ class CycleIteration {
   ~CycleIteration();
 
   /// Iterations of one period until J_k < tol or maxIterations; the same report as the
-  /// monolithic Simulation::runPeriodic (J_k for k = 2 …, the last iteration's record).
-  Simulation::PeriodicReport runPeriodic(int maxIterations, double tol, const Simulation::CycleProgress& progress = {});
+  /// monolithic Simulation::runPeriodic (J_k for k = 2 …, the last iteration's record; a failure
+  /// or `stop`, checked between iterations, ends it with the iterations completed before).
+  Simulation::PeriodicReport runPeriodic(int maxIterations, double tol, const Simulation::CycleProgress& progress = {},
+                                         const std::atomic<bool>* stop = nullptr);
 
   /// One iteration; fills `record` (may be null) with the cycle it computed.
   IterationTiming iterate(CycleRecord* record);

@@ -40,10 +40,10 @@ std::vector<ProbeValue> Simulation::probeValues() const {
   return out;
 }
 
-RunReport Simulation::run(double duration, ProbeSink* sink, const Progress& progress) {
+RunReport Simulation::run(double duration, ProbeSink* sink, const Progress& progress, const std::atomic<bool>* stop) {
   return run(duration, [&](double t) {
     if (sink) sink->sample(t, probeValues());
-  }, progress);
+  }, progress, stop);
 }
 
 void Simulation::record(CycleRecord& r, double tInCycle) const {
@@ -95,6 +95,18 @@ void Simulation::PeriodicReport::keepLastCycle(CycleRecord&& record) {
       lastProbes[s].push_back({last.probeP[p][s], last.probeQ[p][s], last.probeA[p][s]});
 }
 
+bool Simulation::PeriodicReport::cycle(const std::function<void()>& body) {
+  try {
+    body();
+    return true;
+  } catch (const SimulationError& e) {
+    end = End::Failed, error = e.what();
+  } catch (const Interrupted& e) {
+    end = End::Interrupted, error = e.what();
+  }
+  return false;
+}
+
 void Simulation::snapshot(PeriodicState& s) const {
   s.time = net_.time();
   s.A.clear(), s.Q.clear(), s.coupler.clear();
@@ -136,11 +148,13 @@ Simulation::PeriodicReport Simulation::runPeriodic(double period, int maxCycles,
     rep.cycles = resume->cyclesDone;
     first = resume->cyclesDone + 1;
   }
-  CycleRecord cur;
+  CycleRecord cur, done;  // the cycle under way, the last complete one
   for (int k = first; k <= maxCycles; ++k) {
     cur.clear();
     const double t0 = net_.time();
-    const RunReport r = run(period, [&](double t) { record(cur, t - t0); }, {}, stop);
+    RunReport r;
+    if (!rep.cycle([&] { r = run(period, [&](double t) { record(cur, t - t0); }, {}, stop); })) break;
+    std::swap(cur, done);
     rep.run.steps += r.steps;
     rep.run.nodeUpdates += r.nodeUpdates;
     rep.run.wallSeconds += r.wallSeconds;
@@ -148,7 +162,7 @@ Simulation::PeriodicReport Simulation::runPeriodic(double period, int maxCycles,
     rep.run.maxStep = std::max(rep.run.maxStep, r.maxStep);
     rep.cycles = k;
     rep.cycleWallSeconds.push_back(r.wallSeconds);
-    auto signals = cur.convergenceSignals();
+    auto signals = done.convergenceSignals();
     double J = NAN;
     if (k > 1) {
       J = analysis::cycleChange(prev, signals);
@@ -180,7 +194,7 @@ Simulation::PeriodicReport Simulation::runPeriodic(double period, int maxCycles,
     }
   }
 
-  rep.keepLastCycle(std::move(cur));
+  rep.keepLastCycle(std::move(done));
   rep.run.endTime = net_.time();
   rep.run.volumeEnd = net_.volume();
   rep.run.gridNodes = net_.gridNodes();

@@ -57,7 +57,7 @@ class Simulation {
   RunReport run(double duration, const OnSample& onSample, const Progress& progress = {},
                 const std::atomic<bool>* stop = nullptr);
   /// Same, writing the probes to a sink.
-  RunReport run(double duration, ProbeSink* sink, const Progress& progress = {});
+  RunReport run(double duration, ProbeSink* sink, const Progress& progress = {}, const std::atomic<bool>* stop = nullptr);
 
   struct CycleInfo {
     int cycle;
@@ -76,8 +76,15 @@ class Simulation {
     std::vector<std::vector<ProbeValue>> lastProbes;
     /// The last cycle, everything.
     CycleRecord last;
+    /// How the run ended: a failure (non-physical state) or a stop request leaves the report of
+    /// the cycles completed before it, `last` the last complete one (empty if there is none).
+    enum class End { Completed, Failed, Interrupted } end = End::Completed;
+    std::string error;  ///< what failed or where it stopped
     /// Keeps `record` as the last cycle and fills lastTimes / lastProbes from its probes.
     void keepLastCycle(CycleRecord&& record);
+    /// Runs one cycle: SimulationError and Interrupted end the run here (end, error) instead of
+    /// escaping; returns whether the cycle completed.
+    bool cycle(const std::function<void()>& body);
   };
   /// Everything a periodic run needs to continue exactly where it stood at a cycle boundary:
   /// the network's state, the cycles done, J so far, the last cycle's convergence signals.
@@ -100,8 +107,9 @@ class Simulation {
   /// Runs whole cycles of `period` until J_k < tol or maxCycles; J over the convergence nodes
   /// of DESIGN.md §7 (CycleRecord::convergenceSignals). With `resume`, continues that state (the
   /// network must have been restored from it). `atBoundary` sees the state after every cycle
-  /// that is followed by another (for checkpoints). `stop`, when set from another thread or a signal handler, ends the run
-  /// with Interrupted at the next coupling step.
+  /// that is followed by another (for checkpoints). `stop`, when set from another thread or a
+  /// signal handler, ends the run at the next coupling step (End::Interrupted); a non-physical
+  /// state ends it as End::Failed. Either way the report holds the cycles completed before.
   PeriodicReport runPeriodic(double period, int maxCycles, double tol, const CycleProgress& progress = {},
                              const PeriodicState* resume = nullptr, const CycleBoundary& atBoundary = {},
                              const std::atomic<bool>* stop = nullptr);

@@ -1,42 +1,25 @@
 #include "io/CycleCsv.hpp"
 
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
 #include <fmt/format.h>
-
-#include "io/ProbeCsvWriter.hpp"
 
 namespace hemoloop::io {
 
 namespace {
-/// A file that reports every failed write, flush and close.
+/// The file's text, built in memory and written in one atomic step.
 class CsvFile {
  public:
-  explicit CsvFile(const std::string& path) : path_(path), f_(std::fopen(path.c_str(), "w")) {
-    if (!f_) throw OutputError(fmt::format("cannot write {}: {}", path, std::strerror(errno)));
-  }
-  ~CsvFile() {
-    if (f_) std::fclose(f_);
-  }
-  void put(const std::string& s) {
-    if (std::fputs(s.c_str(), f_) < 0) throw OutputError(fmt::format("writing {} failed: {}", path_, std::strerror(errno)));
-  }
-  void close() {
-    const bool bad = std::fflush(f_) != 0 || std::ferror(f_);
-    const bool closeBad = std::fclose(f_) != 0;
-    f_ = nullptr;
-    if (bad || closeBad) throw OutputError(fmt::format("writing {} failed: {}", path_, std::strerror(errno)));
-  }
+  CsvFile(const OutputDir& dir, std::string name) : dir_(dir), name_(std::move(name)) {}
+  void put(const std::string& s) { text_ += s; }
+  void close() { dir_.write(name_, text_); }
 
  private:
-  std::string path_;
-  std::FILE* f_;
+  const OutputDir& dir_;
+  std::string name_, text_;
 };
 }  // namespace
 
-void writeBedsCsv(const std::string& path, const coupling::CycleRecord& r, const std::vector<std::string>& ids) {
-  CsvFile f(path);
+void writeBedsCsv(const OutputDir& dir, const std::string& name, const coupling::CycleRecord& r, const std::vector<std::string>& ids) {
+  CsvFile f(dir, name);
   f.put("bed,t_s,P_al_Pa,P_cp_Pa,P_vn_Pa,Q_al_m3_s,Q_cp_m3_s,Q_vn_m3_s\n");
   for (std::size_t b = 0; b < r.bedP.size(); ++b)
     for (std::size_t k = 0; k < r.samples(); ++k)
@@ -45,8 +28,8 @@ void writeBedsCsv(const std::string& path, const coupling::CycleRecord& r, const
   f.close();
 }
 
-void writeHeartCsv(const std::string& path, const coupling::CycleRecord& r, const std::vector<std::string>& pulm) {
-  CsvFile f(path);
+void writeHeartCsv(const OutputDir& dir, const std::string& name, const coupling::CycleRecord& r, const std::vector<std::string>& pulm) {
+  CsvFile f(dir, name);
   std::string h = "t_s";
   for (const char* c : {"ra", "rv", "la", "lv"}) h += fmt::format(",P_{}_Pa", c);
   for (const char* c : {"ra", "rv", "la", "lv"}) h += fmt::format(",V_{}_m3", c);

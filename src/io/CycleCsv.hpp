@@ -3,14 +3,16 @@
 //   beds.csv   long form: bed,t_s,P_al_Pa,P_cp_Pa,P_vn_Pa,Q_al_m3_s,Q_cp_m3_s,Q_vn_m3_s
 //   heart.csv  one row per sample: t_s, P_<chamber>_Pa, V_<chamber>_m3 (ra rv la lv),
 //              Q_<valve>_m3_s (tricuspid pulmonary mitral aortic), P_pulm_<id>_Pa
+// Both written atomically into the run's folder (OutputDir::write).
 #include <string>
 #include <vector>
 
 #include "coupling/CycleRecord.hpp"
+#include "io/OutputDir.hpp"
 
 namespace hemoloop::io {
 
-void writeBedsCsv(const std::string& path, const coupling::CycleRecord& r, const std::vector<std::string>& bedIds);
-void writeHeartCsv(const std::string& path, const coupling::CycleRecord& r, const std::vector<std::string>& pulmonaryIds);
+void writeBedsCsv(const OutputDir& dir, const std::string& name, const coupling::CycleRecord& r, const std::vector<std::string>& bedIds);
+void writeHeartCsv(const OutputDir& dir, const std::string& name, const coupling::CycleRecord& r, const std::vector<std::string>& pulmonaryIds);
 
 }  // namespace hemoloop::io

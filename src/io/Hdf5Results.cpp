@@ -1,6 +1,5 @@
 #include "io/Hdf5Results.hpp"
 
-#include <cstdio>
 #include <fmt/format.h>
 #include <hdf5.h>
 
@@ -80,11 +79,15 @@ std::vector<double> flatten(const C& v) {
 
 }  // namespace
 
-void writeResultsHdf5(const std::string& path, const coupling::CycleRecord& r, const ResultsMeta& m) {
+void writeResultsHdf5(const OutputDir& dir, const std::string& name, const coupling::CycleRecord& r, const ResultsMeta& m) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors become exceptions, not stderr noise
-  const std::string tmp = path + ".tmp";
+  // Built in memory (the core driver, no backing file) and written by OutputDir like every other
+  // file: HDF5 opens files by name, which would follow links and report no system error.
+  std::string image;
   {
-    H5 f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, "file " + tmp);
+    H5 fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access list");
+    check(H5Pset_fapl_core(fapl, 1 << 20, 0), "in-memory driver");
+    H5 f(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose, "in-memory file " + name);
     attr(f, "model", m.model);
     attr(f, "content", "last cycle of a hemoloop periodic run, sampled every output interval; SI units");
     const hsize_t n = r.samples(), V = r.P.size(), B = r.bedP.size();
@@ -121,8 +124,13 @@ void writeResultsHdf5(const std::string& path, const coupling::CycleRecord& r, c
       data(g, "J", {m.J.size()}, m.J, "1", "J_k of eq. 26 between cycles k and k-1, k = 2, 3, ...");
     }
     check(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
+    const ssize_t size = H5Fget_file_image(f, nullptr, 0);
+    if (size < 0) throw OutputError("HDF5: cannot take the image of " + dir.pathOf(name));
+    image.resize(static_cast<std::size_t>(size));
+    if (H5Fget_file_image(f, image.data(), image.size()) != size)
+      throw OutputError("HDF5: cannot take the image of " + dir.pathOf(name));
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw OutputError("cannot move " + tmp + " into place");
+  dir.write(name, image);
 }
 
 }  // namespace hemoloop::io

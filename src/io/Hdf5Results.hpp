@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "coupling/CycleRecord.hpp"
+#include "io/OutputDir.hpp"
 
 namespace hemoloop::io {
 
@@ -26,7 +27,7 @@ struct ResultsMeta {
   std::string model;
 };
 
-/// Throws io::OutputError on any HDF5 failure. Written to path + ".tmp", then renamed.
-void writeResultsHdf5(const std::string& path, const coupling::CycleRecord& r, const ResultsMeta& meta);
+/// DIR/name, written atomically (OutputDir::write). Throws io::OutputError on any failure.
+void writeResultsHdf5(const OutputDir& dir, const std::string& name, const coupling::CycleRecord& r, const ResultsMeta& meta);
 
 }  // namespace hemoloop::io

@@ -12,7 +12,7 @@
 #include <regex>
 #include <sstream>
 
-#include "io/JsonFile.hpp"  // writeFileAtomically
+#include "io/OutputDir.hpp"
 #include "io/ProbeCsvWriter.hpp"  // OutputError
 #include "io/ReportPage.hpp"
 
@@ -219,6 +219,10 @@ std::string renderHtmlReport(const json& dataIn, const std::string& plottingJs) 
 }
 
 HtmlReportResult writeHtmlReport(const std::string& dir, const HtmlReportOptions& opt) {
+  return writeHtmlReport(OutputDir::open(dir, false), opt);
+}
+
+HtmlReportResult writeHtmlReport(const OutputDir& dir, const HtmlReportOptions& opt) {
   const std::string libPath = opt.plottingLibrary.empty() ? defaultPlottingLibraryPath() : opt.plottingLibrary;
   if (libPath.empty())
     throw OutputError("report: no plotting library configured (set HEMOLOOP_PLOTTING_JS, or rebuild after `npm ci`)");
@@ -226,12 +230,12 @@ HtmlReportResult writeHtmlReport(const std::string& dir, const HtmlReportOptions
   if (lib.empty())
     throw OutputError("report: cannot read the plotting library " + libPath +
                       " (run `npm ci` in the source directory, or set HEMOLOOP_PLOTTING_JS)");
-  const json data = collectReportData(dir, opt.data);
+  const json data = collectReportData(dir.path(), opt.data);
   const std::string html = renderHtmlReport(data, lib);
 
   HtmlReportResult res;
-  res.path = (fs::path(dir) / "report.html").string();
-  writeFileAtomically(res.path, html);
+  res.path = dir.pathOf("report.html");
+  dir.write("report.html", html);
   res.bytes = html.size();
   return res;
 }

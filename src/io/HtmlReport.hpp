@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/OutputDir.hpp"
 #include "io/ReportData.hpp"
 
 namespace hemoloop::io {
@@ -39,5 +40,7 @@ struct HtmlReportResult {
 /// Builds DIR/report.html (written to a temporary file, then renamed). Throws OutputError
 /// with the reason (no summary.json, unreadable results, no plotting library, write failure).
 HtmlReportResult writeHtmlReport(const std::string& dir, const HtmlReportOptions& opt = {});
+/// The same into a folder already open (a run's).
+HtmlReportResult writeHtmlReport(const OutputDir& dir, const HtmlReportOptions& opt = {});
 
 }  // namespace hemoloop::io

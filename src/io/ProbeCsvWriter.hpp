@@ -2,9 +2,11 @@
 // Probe samples as a long-form CSV: one row per probe per output time, SI units,
 //   probe,t_s,P_Pa,Q_m3_s,A_m2
 // which pandas reads with read_csv and pivots with df.pivot(index="t_s", columns="probe").
-// Write errors (full disk, removed directory) are detected and raised, never silently dropped.
+// Streamed to a temporary name in the run's folder and renamed into place by close(), so that
+// probes.csv is always one run's, whole. Write errors (full disk, removed directory) are
+// detected and raised, never silently dropped.
 
-#include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -16,20 +18,22 @@ struct OutputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+class OutputDir;
+class AtomicFile;
+
 class ProbeCsvWriter final : public coupling::ProbeSink {
  public:
-  ProbeCsvWriter(const std::string& path, std::vector<std::string> probeNames);
-  ~ProbeCsvWriter() override;
+  ProbeCsvWriter(const OutputDir& dir, const std::string& name, std::vector<std::string> probeNames);
+  ~ProbeCsvWriter() override;  ///< unclosed: the temporary is removed, any previous file stays
   ProbeCsvWriter(const ProbeCsvWriter&) = delete;
   ProbeCsvWriter& operator=(const ProbeCsvWriter&) = delete;
   void sample(double t, const std::vector<coupling::ProbeValue>& values) override;
-  /// Flushes and closes; throws OutputError if anything failed to reach the disk.
+  /// Moves the file into place; throws OutputError if anything failed to reach the disk.
   void close();
 
  private:
-  std::string path_;
   std::vector<std::string> names_;
-  std::FILE* f_ = nullptr;
+  std::unique_ptr<AtomicFile> f_;
 };
 
 }  // namespace hemoloop::io

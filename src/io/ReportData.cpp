@@ -530,9 +530,12 @@ json collectReportData(const std::string& dirIn, const ReportDataOptions& opt) {
   d["cycle"] = nullptr;
   d["heart"] = nullptr;
   d["J"] = summary.value("J", json::array());
-  // results.h5 belongs to this run only if the run was periodic and completed: a failed or a
-  // fixed-length run writes none, and one left in DIR is an earlier run's.
-  const bool periodicDone = summary.contains("cycles") && summary.value("status", std::string("completed")) == "completed";
+  // results.h5 belongs to this run if its summary says it wrote one (a periodic run with a
+  // complete cycle, even one that then failed); before summaries said so, only completed
+  // periodic runs wrote one. Any other results.h5 in DIR is not this run's.
+  const bool periodicDone =
+      summary.contains("cycles") &&
+      summary.value("results_h5", summary.value("status", std::string("completed")) == "completed");
   if (fs::exists(h5) && !periodicDone)
     d["notes"].push_back("results.h5 in this directory is from an earlier run (this run wrote none): not shown");
   if (fs::exists(h5) && periodicDone) {

@@ -226,5 +226,11 @@ TEST(CycleIteration, WholeBodyPrimitiveExchangeDiverges) {
   o.exchange = "primitive";
   o.volumeCorrection = false;
   coupling::CycleIteration it(m, o);
-  EXPECT_THROW(it.runPeriodic(14, 0.0), coupling::SimulationError);
+  // The failure ends the run (issue 22: it keeps the iterations completed before it).
+  const auto r = it.runPeriodic(14, 0.0);
+  EXPECT_EQ(r.end, coupling::Simulation::PeriodicReport::End::Failed);
+  EXPECT_FALSE(r.error.empty());
+  EXPECT_EQ(r.cycles, 9) << r.error;
+  EXPECT_EQ(r.J.size(), 8u);
+  EXPECT_GT(r.last.samples(), 0u) << "the last complete iteration is kept";
 }

@@ -246,7 +246,7 @@ TEST(HtmlReport, AWholeBodySizedCycleStaysUnder10MB) {
   rec.hasHeart = true;
   for (int c = 0; c < 4; ++c) rec.chamberP[c] = wave(4e3, 3e3, c), rec.chamberV[c] = wave(8e-5, 3e-5, c), rec.valveQ[c] = wave(8e-5, 1e-4, c);
   meta.J = {0.5, 0.2, 0.08, 0.03};
-  io::writeResultsHdf5(dir + "/results.h5", rec, meta);
+  io::writeResultsHdf5(io::OutputDir::open(dir, false), "results.h5", rec, meta);
   io::writeJsonAtomically(dir + "/summary.json",
                           {{"model", "whole_body"}, {"model_file", modelFile}, {"coupling", "monolithic"}, {"cycles", 5},
                            {"converged", true}, {"J", meta.J}, {"tolerance", 0.05}, {"period_s", 1.0}, {"status", "completed"},
@@ -283,12 +283,14 @@ TEST(HtmlReport, AWholeBodySizedCycleStaysUnder10MB) {
 // A fixed-length run writes no results.h5: the page shows the probes of probes.csv instead, and
 // knows from the model file which figures are "not in this model".
 TEST(HtmlReport, AFixedLengthRunShowsItsProbes) {
-  const std::string dir = scratchDir("html-report/fixed-length");
-  // A periodic run first leaves a results.h5 in DIR: the fixed-length run's page must not show it.
-  ASSERT_EQ(runHemoloop("run '" + sourceDir() + "/models/benchmarks/cca.json' --out '" + dir + "' -q").exitCode, 0);
+  const std::string dir = scratchDir("html-report/fixed-length"), periodic = scratchDir("html-report/fixed-length-periodic");
+  // A results.h5 that is not the run's (a run no longer leaves one to another: the folder is
+  // refused or cleared, issue 22; copied in by hand here) must not show on its page.
+  ASSERT_EQ(runHemoloop("run '" + sourceDir() + "/models/benchmarks/cca.json' --out '" + periodic + "' -q").exitCode, 0);
   const auto r = runHemoloop("run '" + sourceDir() + "/models/benchmarks/cca.json' --duration 0.05 --out '" + dir + "' -q");
   ASSERT_EQ(r.exitCode, 0) << r.output;
-  EXPECT_TRUE(fs::exists(dir + "/results.h5"));
+  fs::copy_file(periodic + "/results.h5", dir + "/results.h5");
+  ASSERT_EQ(runHemoloop("report '" + dir + "' -q").exitCode, 0);
   const std::string html = readFile(dir + "/report.html");
   expectSelfContained(html);
   expectFigures(html, false);

@@ -224,9 +224,15 @@ TEST(OutputSafety, FullDiskIsReportedNotCrashed) {
   // which file could not be written and why, and exit 4 — no crash, no silent truncation.
   const std::string dir = scratchDir("full-disk");
   if (std::system(("mount -t tmpfs -o size=200k tmpfs '" + dir + "' 2>/dev/null").c_str()) != 0)
-    GTEST_SKIP() << "cannot mount a small tmpfs here (needs root)";
+    GTEST_SKIP() << "SKIPPED: the full-disk case did not run: cannot mount a small tmpfs here (needs root)";
   const auto r = runHemoloop("run '" + sourceDir() + "/models/benchmarks/cca.json' --out '" + dir + "' -q");
+  // What the full disk left (issue 22): no temporaries, and the file that failed named.
+  std::vector<std::string> left;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) left.push_back(e.path().filename().string());
   std::system(("umount '" + dir + "'").c_str());
   EXPECT_EQ(r.exitCode, 4) << r.output;
   EXPECT_NE(r.output.find("No space left on device"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(dir + "/"), std::string::npos) << "the file is named:\n" << r.output;
+  EXPECT_NE(r.output.find(" failed: No space left on device"), std::string::npos) << "the operation is named:\n" << r.output;
+  for (const auto& f : left) EXPECT_EQ(f.find(".tmp"), std::string::npos) << "temporary left: " << f;
 }

@@ -1,12 +1,18 @@
 #pragma once
 // Shared helpers of the test suite: reading the benchmark CSVs, running the CLI, scratch dirs.
 
+#include <chrono>
+#include <csignal>
 #include <cstdio>
+#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
 #include <vector>
 
 namespace hemoloop::test {
@@ -100,6 +106,43 @@ inline std::string readFile(const std::string& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+/// Starts the hemoloop binary with `args` (no shell) in the background, stdout and stderr to
+/// `log`; returns its pid.
+inline pid_t spawnHemoloop(const std::vector<std::string>& args, const std::string& log = "/dev/null") {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) dup2(fd, 1), dup2(fd, 2);
+    std::vector<char*> argv;
+    std::string bin = HEMOLOOP_BINARY;
+    argv.push_back(bin.data());
+    std::vector<std::string> copy = args;
+    for (auto& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(bin.c_str(), argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+/// Waits until `path` exists and holds `text` (any content when empty); false after `seconds`.
+inline bool waitForFile(const std::string& path, const std::string& text = "", double seconds = 300) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (std::filesystem::exists(path) && (text.empty() || readFile(path).find(text) != std::string::npos)) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+/// Sends `sig` to `pid` (none when 0) and waits for it to end; returns the wait status.
+inline int signalAndWait(pid_t pid, int sig) {
+  if (sig) kill(pid, sig);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return status;
 }
 
 }  // namespace hemoloop::test

@@ -6,7 +6,7 @@ OUT   ?= out
 .PHONY: demo test bench sanitize fuzz deps build clean
 
 demo: build
-	./$(BUILD)/hemoloop run --out $(OUT)
+	./$(BUILD)/hemoloop run --out $(OUT) --overwrite
 	@echo "results in $(OUT)/: report.html (open in a browser), summary.json, results.h5, probes.csv, heart.csv, beds.csv"
 
 test: build

@@ -178,9 +178,10 @@ TEST(OutputSafety, SigintStopsAFixedDurationRun) {
   EXPECT_EQ(s["status"], "interrupted");
   EXPECT_LT(s["simulated_seconds"].get<double>(), 120.0);
   EXPECT_EQ(jsonFile(x + "/status.json")["status"], "interrupted");
-  // probes.csv holds every sample up to the stop (one per probe per ms, t = 0 included).
+  // probes.csv holds every sample up to the stop (one per probe per ms up to the time reached,
+  // which may lie between two samples; t = 0 included).
   const auto csv = readCsv(x + "/probes.csv");
-  EXPECT_EQ(csv.rows.size(), 4u * std::size_t(std::llround(s["simulated_seconds"].get<double>() / 1e-3) + 1));
+  EXPECT_EQ(csv.rows.size(), 4u * std::size_t(std::floor(s["simulated_seconds"].get<double>() / 1e-3 + 1e-6) + 1));
 }
 
 TEST(OutputSafety, SigtermStopsAnIterationRun) {

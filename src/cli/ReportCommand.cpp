@@ -12,7 +12,8 @@ namespace hemoloop::cli {
 
 namespace {
 
-bool build(const std::string& dir, bool quiet, const std::string& replayDir = {}) {
+template <class Dir>
+bool build(const Dir& dir, const std::string& path, bool quiet, const std::string& replayDir = {}) {
   const auto t0 = std::chrono::steady_clock::now();
   try {
     io::HtmlReportOptions opt;
@@ -23,7 +24,7 @@ bool build(const std::string& dir, bool quiet, const std::string& replayDir = {}
                                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     return true;
   } catch (const std::exception& e) {  // OutputError, or anything unexpected in the data
-    std::cerr << "error: the report " << (std::filesystem::path(dir) / "report.html").string()
+    std::cerr << "error: the report " << (std::filesystem::path(path) / "report.html").string()
               << " could not be built: " << e.what() << "\n";
     return false;
   }
@@ -42,12 +43,13 @@ int reportCommand(const std::string& dir, bool quiet, const std::string& replayD
               << replayDir << "`)\n";
     return 2;
   }
-  return build(dir, quiet, replayDir) ? 0 : 4;
+  return build(dir, dir, quiet, replayDir) ? 0 : 4;
 }
 
-bool writeRunReport(const std::string& dir, bool quiet) {
-  if (build(dir, quiet)) return true;
-  std::cerr << "(the run's other results are in " << dir << "/; rebuild the report with `hemoloop report " << dir << "`)\n";
+bool writeRunReport(const io::OutputDir& dir, bool quiet) {
+  if (build(dir, dir.path(), quiet)) return true;
+  std::cerr << "(the run's other results are in " << dir.path() << "/; rebuild the report with `hemoloop report "
+            << dir.path() << "`)\n";
   return false;
 }
 

@@ -3,14 +3,17 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <fmt/format.h>
-#include <fstream>
 #include <iostream>
 #include <thread>
 
 #include "cli/RunCommand.hpp"
+#include "cli/RunFolder.hpp"
+#include "cli/StopSignal.hpp"
 #include "io/CostProfileFile.hpp"
 #include "io/JsonFile.hpp"
+#include "io/ProbeCsvWriter.hpp"  // OutputError
 #include "model/ModelLoader.hpp"
 #include "parallel/Metrics.hpp"
 #include "parallel/ScheduleSimulator.hpp"
@@ -51,41 +54,47 @@ CurvePoint predicted(const parallel::Prediction& q) {
 
 constexpr const char* kCsvHeader = "scheduler,p,measured,makespan_s,S,E,C_Loss,C_Var\n";
 
-/// A scheduler's curve: its rows of scaling.csv, and its object of scaling.json's "schedulers".
-json writeCurve(std::ostream& csv, const std::string& name, const std::vector<CurvePoint>& pts) {
+/// A scheduler's curve: its rows of scaling.csv (appended to `csv`), and its object of
+/// scaling.json's "schedulers".
+json writeCurve(std::string& csv, const std::string& name, const std::vector<CurvePoint>& pts) {
   json s = {{"p", json::array()}, {"S", json::array()}, {"E", json::array()}, {"C_Loss", json::array()},
             {"C_Var", json::array()}, {"measured", json::array()}, {"makespan_s", json::array()}};
   for (const auto& q : pts) {
     s["p"].push_back(q.p), s["S"].push_back(q.S), s["E"].push_back(q.E), s["C_Loss"].push_back(q.cLoss);
     s["C_Var"].push_back(q.cVar), s["measured"].push_back(q.measured), s["makespan_s"].push_back(q.makespan);
-    csv << fmt::format("{},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", name, q.p, q.measured ? 1 : 0, q.makespan, q.S, q.E,
+    csv += fmt::format("{},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", name, q.p, q.measured ? 1 : 0, q.makespan, q.S, q.E,
                        q.cLoss, q.cVar);
   }
   return s;
 }
 
-/// DIR created and DIR/scaling.csv opened with its header, or an error printed (exit code 4).
-bool openCsv(const std::string& dir, std::ofstream& csv) {
+/// DIR locked for this command (one run per folder, --overwrite), its status "running"; or the
+/// error printed (exit code 4).
+bool openFolder(const ScalingOptions& opt, const json& what, std::optional<RunFolder>& folder) {
   try {
-    fs::create_directories(dir);
-  } catch (const std::exception& e) {
-    std::cerr << "error: cannot create " << dir << ": " << e.what() << "\n";
+    folder.emplace(opt.out, opt.overwrite, false);
+    json extra = what;
+    extra["command"] = "scaling";
+    folder->setStatus("running", extra);
+    return true;
+  } catch (const io::OutputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
     return false;
   }
-  csv.open(fs::path(dir) / "scaling.csv");
-  if (!csv) {
-    std::cerr << "error: cannot write " << (fs::path(dir) / "scaling.csv").string() << "\n";
-    return false;
-  }
-  csv << kCsvHeader;
-  return true;
 }
 
-bool writeScalingJson(const std::string& dir, const json& doc) {
+/// scaling.csv and scaling.json written atomically through the folder, then its status; false
+/// (error printed, exit code 4) if a write failed.
+bool writeScalingFiles(RunFolder& folder, const std::string& csv, json out, const std::string& status, const json& what) {
+  out["status"] = status;
   try {
-    io::writeJsonAtomically((fs::path(dir) / "scaling.json").string(), doc);
+    folder.dir().write("scaling.csv", csv);
+    io::writeJsonAtomically(folder.dir(), "scaling.json", out);
+    json extra = what;
+    extra["command"] = "scaling";
+    folder.setStatus(status, extra);
     return true;
-  } catch (const std::exception& e) {
+  } catch (const io::OutputError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return false;
   }
@@ -141,8 +150,9 @@ int replayCommand(const ScalingOptions& opt) {
       curves.push_back({n, n, opt.split});
   }
 
-  std::ofstream csv;
-  if (!openCsv(opt.out, csv)) return 4;
+  std::optional<RunFolder> folder;
+  if (!openFolder(opt, {{"costs_file", fs::absolute(opt.costs).string()}}, folder)) return 4;
+  std::string csv = kCsvHeader;
   json tasks = json::array();
   for (const auto& k : profile.kinds)
     tasks.push_back({{"kind", std::string(parallel::toString(k.kind))}, {"count", k.count}, {"cost_s", k.seconds}});
@@ -169,12 +179,7 @@ int replayCommand(const ScalingOptions& opt) {
   }
   out["schedulers"] = scheds;
   out["order"] = order;  // a JSON object has no order; M1 … M16 should not read M1, M16, M2
-  csv.close();
-  if (!csv) {
-    std::cerr << "error: cannot write " << (fs::path(opt.out) / "scaling.csv").string() << "\n";
-    return 4;
-  }
-  if (!writeScalingJson(opt.out, out)) return 4;
+  if (!writeScalingFiles(*folder, csv, out, "completed", {{"costs_file", fs::absolute(opt.costs).string()}})) return 4;
   if (!opt.quiet) {
     std::cout << std::flush;  // the table first, then the last word on stderr
     std::cerr << fmt::format("done: {}/scaling.csv, {}/scaling.json (a replay)\n", opt.out, opt.out);
@@ -186,6 +191,7 @@ int replayCommand(const ScalingOptions& opt) {
 
 int scalingCommand(const ScalingOptions& opt) {
   if (!opt.costs.empty()) return replayCommand(opt);
+  const std::atomic<bool>& stop = installStopSignals();
   const std::string file = opt.model.empty() ? defaultModelPath() : opt.model;
   model::Model m;
   try {
@@ -202,18 +208,21 @@ int scalingCommand(const ScalingOptions& opt) {
   if (!knownSchedulers(names)) return 1;
   const int cores = opt.cores > 0 ? opt.cores : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int pMax = std::max(opt.pMax, cores);
-  std::ofstream csv;
-  if (!openCsv(opt.out, csv)) return 4;
+  std::optional<RunFolder> folder;
+  if (!openFolder(opt, {{"model_file", fs::absolute(file).string()}}, folder)) return 4;
   json out = {{"model", m.name}, {"model_file", fs::absolute(file).string()}, {"split", opt.split},
               {"iterations_per_measurement", opt.iterations}, {"cores_measured", cores}, {"p_max", pMax}};
   json scheds = json::object(), check = json::object();
+  std::string csv = kCsvHeader;  // written with scaling.json at the end, atomically
+  std::string status = "completed";
   for (const auto& name : names) {
     std::vector<coupling::IterationTiming> measured;
     try {
       for (int p = 1; p <= cores; ++p) {
         coupling::CycleIteration it(m, {name, p, opt.split});
         coupling::IterationTiming last;
-        for (int k = 0; k < std::max(1, opt.iterations); ++k) last = it.iterate(nullptr);
+        for (int k = 0; k < std::max(1, opt.iterations) && !stop.load(); ++k) last = it.iterate(nullptr);
+        if (stop.load()) break;  // an iteration is the safe point: this measurement is incomplete
         measured.push_back(std::move(last));
         if (!opt.quiet)
           std::cerr << fmt::format("  {:<5} p = {:2d}: T = {:.3f} s, C_Loss = {:.1f} %\n", name, p, measured.back().makespan,
@@ -221,7 +230,15 @@ int scalingCommand(const ScalingOptions& opt) {
       }
     } catch (const coupling::SimulationError& e) {
       std::cerr << "error: " << e.what() << "\n";
+      try {
+        folder->setStatus("failed", {{"command", "scaling"}, {"error", e.what()}});
+      } catch (const io::OutputError&) {  // the error above is the one to report
+      }
       return 3;
+    }
+    if (stop.load()) {
+      status = "interrupted";
+      break;
     }
     const auto sched = parallel::makeScheduler(name);
     const auto sim = parallel::ScheduleSimulator::fromReport(measured.front().report);
@@ -247,7 +264,11 @@ int scalingCommand(const ScalingOptions& opt) {
   }
   out["schedulers"] = scheds;
   out["p2_check"] = check;
-  if (!writeScalingJson(opt.out, out)) return 4;
+  if (!writeScalingFiles(*folder, csv, out, status, {{"model_file", fs::absolute(file).string()}})) return 4;
+  if (status == "interrupted") {
+    std::cerr << fmt::format("hemoloop scaling: interrupted; the schedulers measured so far are in {}/\n", opt.out);
+    return kInterruptedExit;
+  }
   if (!opt.quiet) std::cerr << fmt::format("done: {}/scaling.csv, {}/scaling.json\n", opt.out, opt.out);
   return 0;
 }

@@ -61,10 +61,12 @@ TEST(InputChecks, AWarningIsPrintedAndStrictMakesItAnError) {
 
 TEST(InputChecks, OptionsAreCheckedLikeTheFile) {
   const auto dir = test::scratchDir("input-checks-options");
-  for (const char* bad : {"--duration nan", "--duration 1e300", "--duration 1e-9", "--tol 0", "--tol nan", "--dx 1e-8"}) {
+  for (const char* bad : {"--duration nan", "--duration 1e300", "--duration 1e-9", "--tol 0", "--tol nan", "--dx 1e-8",
+                          "--dx 0.2"}) {  // 0.2 m: longer than the carotid (0.126 m)
     const auto r = test::runHemoloop("run '" + cca() + "' " + bad + " -q -o '" + dir + "'");
-    EXPECT_EQ(r.exitCode, 1) << bad << "\n" << r.output;
-    EXPECT_NE(r.output.find("error"), std::string::npos) << bad << "\n" << r.output;
+    EXPECT_EQ(r.exitCode, 2) << bad << "\n" << r.output;  // a bad command line (README, exit codes)
+    const std::string option = std::string(bad).substr(0, std::string(bad).find(' '));
+    EXPECT_NE(r.output.find(option), std::string::npos) << bad << ": the message names the option\n" << r.output;
   }
 }
 

@@ -941,6 +941,12 @@ void applyRunOverrides(Model& m, const RunOverrides& o) {
   if (o.cycles) m.run.cycles = *o.cycles;
   if (o.timeStepping) m.numerics.timeStepping = *o.timeStepping;
   checkRunSettingsInto(m, d);
+  // A setting the command line gave is named by its option, not by the file's path.
+  for (auto& i : d.issues) {
+    if (o.duration && i.path == "/run/duration_s") i.path = "--duration";
+    else if (o.dx && i.path == "/numerics/dx") i.path = "--dx";
+    else if (o.dx && i.path.rfind("/vessels/", 0) == 0) i.message += " (dx from --dx)";
+  }
   if (!d.issues.empty()) throw ModelError(m.file, d.issues);
   m.warnings.insert(m.warnings.end(), d.warnings.begin(), d.warnings.end());
 }

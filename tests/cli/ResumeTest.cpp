@@ -57,7 +57,12 @@ TEST(Resume, KilledDefaultRunResumesToBitIdenticalResults) {
   ASSERT_FALSE(fs::exists(b + "/summary.json")) << "killed before writing results";
   r = runHemoloop("run --resume '" + b + "' -q");
   ASSERT_EQ(r.exitCode, 0) << r.output;
-  for (const char* f : {"probes.csv", "heart.csv", "beds.csv"}) EXPECT_TRUE(readFile(a + "/" + f) == readFile(b + "/" + f)) << f;
+  for (const char* f : {"probes.csv", "heart.csv", "beds.csv"}) {
+    // readFile gives "" for a missing file: two missing files must not pass as equal.
+    const std::string fa = readFile(a + "/" + f);
+    ASSERT_FALSE(fa.empty()) << a << "/" << f << " missing or empty";
+    EXPECT_TRUE(fa == readFile(b + "/" + f)) << f;
+  }
   // The work counts cover the whole run, not only what ran after the resume.
   const auto sa = nlohmann::json::parse(readFile(a + "/summary.json")), sb = nlohmann::json::parse(readFile(b + "/summary.json"));
   for (const char* k : {"time_steps", "node_updates", "cycles"}) EXPECT_EQ(sa[k], sb[k]) << k;
@@ -74,7 +79,9 @@ TEST(Resume, SigintLeavesACheckpointAndExitsCleanly) {
   EXPECT_TRUE(fs::exists(b + "/checkpoint.bin"));
   r = runHemoloop("run --resume '" + b + "' -q");
   ASSERT_EQ(r.exitCode, 0) << r.output;
-  EXPECT_TRUE(readFile(a + "/probes.csv") == readFile(b + "/probes.csv"));
+  const std::string pa = readFile(a + "/probes.csv");
+  ASSERT_FALSE(pa.empty()) << a << "/probes.csv missing or empty";
+  EXPECT_TRUE(pa == readFile(b + "/probes.csv"));
 }
 
 TEST(Resume, MissingOrCorruptCheckpointIsAClearError) {

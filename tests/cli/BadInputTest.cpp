@@ -223,8 +223,10 @@ TEST(OutputSafety, FullDiskIsReportedNotCrashed) {
   // A 200 kB tmpfs as the output directory: the CCA run's results do not fit. The run must say
   // which file could not be written and why, and exit 4 — no crash, no silent truncation.
   const std::string dir = scratchDir("full-disk");
-  if (std::system(("mount -t tmpfs -o size=200k tmpfs '" + dir + "' 2>/dev/null").c_str()) != 0)
-    GTEST_SKIP() << "cannot mount a small tmpfs here (needs root)";
+  const std::string mountError = dir + ".mount-error";
+  if (std::system(("mount -t tmpfs -o size=200k tmpfs '" + dir + "' 2>'" + mountError + "'").c_str()) != 0)
+    GTEST_SKIP() << "full-disk case NOT RUN: cannot mount a 200 kB tmpfs on " << dir
+                 << " (needs root or CAP_SYS_ADMIN): " << readFile(mountError);
   const auto r = runHemoloop("run '" + sourceDir() + "/models/benchmarks/cca.json' --out '" + dir + "' -q");
   std::system(("umount '" + dir + "'").c_str());
   EXPECT_EQ(r.exitCode, 4) << r.output;

@@ -41,7 +41,8 @@ double venousGByQuadrature(double U) {
 }
 
 /// G tabulated once on u ∈ [−kU, kU] (a from 0.05 to 20) with its exact derivative, evaluated by
-/// cubic Hermite interpolation: about 1e-12 relative (checked against the quadrature in the tests),
+/// cubic Hermite interpolation: ≤ 2.4e-14 relative, and round-off next to a = 1 where Γ → 0
+/// (measured against an independent quadrature in tests/physics/TubeLawTest.cpp, bound 1e-13),
 /// at the cost of a log instead of ~16 exps. Outside the table: the quadrature.
 class VenousGTable {
  public:

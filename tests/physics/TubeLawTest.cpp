@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
+#include <vector>
 
 #include "physics/TubeLaw.hpp"
 
@@ -18,13 +20,13 @@ const Wall veinWall{M_PI * 0.005 * 0.005, 300.0, 800.0};
 double gammaBySimpson(const TubeLaw& law, double A, const Wall& w) {
   const int n = 200000;
   const double h = (A - w.A0) / n;
-  double s = 0;
+  long double s = 0;
   for (int i = 0; i <= n; ++i) {
     const double x = w.A0 + i * h;
     const double f = law.waveSpeed(x, w, rho) / x;
     s += f * (i == 0 || i == n ? 1 : (i % 2 ? 4 : 2));
   }
-  return s * h / 3;
+  return static_cast<double>(s * h / 3);
 }
 }  // namespace
 
@@ -105,15 +107,31 @@ TEST(TubeLaw, ArteryInvariantIsFourTimesWaveSpeedChange) {
   }
 }
 
-TEST(TubeLaw, VeinInvariantIsAccurateTo1e10) {
+TEST(TubeLaw, VeinInvariantIsAccurateTo1e13) {
+  // The venous Γ (a table of G(ln a) with cubic Hermite interpolation, TubeLaw.cpp) against an
+  // independent Simpson quadrature in A, on 101 log-spaced points a = 0.05 … 20 (the table's range)
+  // and at a → 1, where Γ → 0 and only an absolute error is meaningful. Measured: relative error
+  // ≤ 2.4e-14, absolute ≤ 3.9e-15 √(K/ρ) next to a = 1 (round-off, ~15 ulp), area round trip
+  // areaFromGamma(Γ(A)) ≤ 1.4e-14 relative (at a = 0.43). Bounds: 1e-13 relative (the README's
+  // number, 4× the measured) plus 1.5e-14 √(K/ρ) (3.9×); round trip 5e-14 (3.5×).
   const auto law = TubeLaw::vein();
-  for (double a : {0.2, 0.5, 0.9, 1.0001, 1.3, 1.6}) {
+  const double scale = std::sqrt(veinWall.K / rho);
+  std::vector<double> as = {0.2, 0.5, 0.9, 1 - 1e-3, 1 + 1e-6, 1 + 3e-5, 1.0001, 1 + 1.25e-4, 1 + 3e-4, 1.3, 1.6};
+  for (int k = 0; k <= 100; ++k) as.push_back(0.05 * std::pow(400.0, k / 100.0));
+  double worstRel = 0, worstAbs = 0, worstTrip = 0;
+  for (double a : as) {
     const double A = a * veinWall.A0;
     const double ref = gammaBySimpson(law, A, veinWall);
     const double got = law.gamma(A, veinWall, rho);
-    EXPECT_NEAR(got, ref, 1e-10 * std::abs(ref) + 1e-15) << "a = " << a;
-    EXPECT_NEAR(law.areaFromGamma(got, veinWall, rho), A, 1e-11 * A);
+    const double trip = std::abs(law.areaFromGamma(got, veinWall, rho) - A) / A;
+    if (std::abs(std::log(a)) > 0.01) worstRel = std::max(worstRel, std::abs(got - ref) / std::abs(ref));
+    else worstAbs = std::max(worstAbs, std::abs(got - ref) / scale);
+    worstTrip = std::max(worstTrip, trip);
+    EXPECT_NEAR(got, ref, 1e-13 * std::abs(ref) + 1.5e-14 * scale) << "a = " << a;
+    EXPECT_LT(trip, 5e-14) << "a = " << a;
   }
+  std::cout << "venous Gamma: worst relative error " << worstRel << " (|ln a| > 0.01), worst absolute "
+            << worstAbs << " sqrt(K/rho) (|ln a| <= 0.01), area round trip " << worstTrip << "\n";
 }
 
 TEST(TubeLaw, PaperInvariantDiffersFromExactForVeins) {

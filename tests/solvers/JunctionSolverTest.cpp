@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 
 #include "coupling/Network.hpp"
 #include "solvers/JunctionSolver.hpp"
@@ -84,6 +85,8 @@ TEST(JunctionSolver, BifurcationSplitsAWaveAsLinearTheoryPredicts) {
   }
   const double Yp = M_PI * 1e-4 / 5.0, Yc = M_PI * 0.25e-4 / 8.0;
   const double R = (Yp - 2 * Yc) / (Yp + 2 * Yc);
+  std::cout << "bifurcation: reflection off linear theory by " << std::abs(refl / inc / R - 1) << ", transmission by "
+            << std::abs(trans / inc / (1 + R) - 1) << " (relative); junction mass imbalance " << maxImbalance / maxQ << " of max Q\n";
   EXPECT_NEAR(refl / inc, R, 0.01 * R);
   EXPECT_NEAR(trans / inc, 1 + R, 0.01 * (1 + R));
   // Mass through the junction sums to round-off at every step.

@@ -64,6 +64,7 @@ TEST(Vessel, SmallPulseTravelsAtLinearWaveSpeed) {
     q3.push_back(v.sampleAt(3.0).Q);
   }
   const double speed = 2.0 / (peakTime(t, q3) - peakTime(t, q1));
+  std::cout << "pulse speed " << speed << " m/s, c0 " << c0 << " m/s, relative difference " << std::abs(speed - c0) / c0 << "\n";
   EXPECT_NEAR(speed, c0, 0.005 * c0) << "measured " << speed << " m/s, linear theory " << c0;
 }
 
@@ -146,6 +147,7 @@ TEST(Vessel, ClosedEndsConserveMassToRoundOff) {
       for (double q : v.Q) maxQ = std::max(maxQ, std::abs(q));
     }
     EXPECT_GT(maxQ, 1e-7) << "the test must actually move blood";
+    std::cout << spec.lawName << " closed tube: relative volume change " << std::abs(net.volume() - m0) / m0 << "\n";
     EXPECT_NEAR(net.volume(), m0, 1e-12 * m0) << spec.lawName;
   }
 }
@@ -153,7 +155,10 @@ TEST(Vessel, ClosedEndsConserveMassToRoundOff) {
 TEST(Vessel, TaperedVesselsAtRestStayAtRest) {
   // A = A0(x), Q = 0 with K(x) from (E, h) and A0(x) from a linear radius taper: the taper
   // source balances the flux gradient exactly, so nothing moves (prescribed Q = 0 at the inlet,
-  // P = P0 at the outlet, both through their outgoing invariants).
+  // P = P0 at the outlet, both through their outgoing invariants). "At rest to round-off"
+  // (README): measured after 1 s max |Q| 2.2e-18 (artery) and 7.6e-20 m³/s (vein), ~1e-14 of
+  // A0·c0, and max |A − A0|/A0 1.4e-15 and 6.7e-16 (a few ulp). Bounds: 1e-17 m³/s (4.5×) and
+  // 5e-15 (3.6×).
   for (auto spec : {test::artery("a", 0.3, 0.012, 0.006, 4e5, 1e-3), test::vein("v", 0.3, 0.004, 0.009, 5e5, 6e-4)}) {
     spec.P0 = 1000.0;
     auto m = singleVessel(spec, 0.0045);
@@ -163,9 +168,15 @@ TEST(Vessel, TaperedVesselsAtRestStayAtRest) {
     coupling::Network net(m);
     const double dt = net.stableStep(0.9).dt;
     while (net.time() < 1.0) net.step(dt);
-    double maxQ = 0;
-    for (double q : net.vessels()[0].Q) maxQ = std::max(maxQ, std::abs(q));
-    EXPECT_LT(maxQ, 1e-9) << spec.lawName;
+    double maxQ = 0, maxA = 0;
+    const auto& v = net.vessels()[0];
+    for (std::size_t i = 0; i < v.Q.size(); ++i) {
+      maxQ = std::max(maxQ, std::abs(v.Q[i]));
+      maxA = std::max(maxA, std::abs(v.A[i] - v.wall(int(i)).A0) / v.wall(int(i)).A0);
+    }
+    std::cout << spec.lawName << " at rest after 1 s: max |Q| " << maxQ << " m3/s, max |A - A0|/A0 " << maxA << "\n";
+    EXPECT_LT(maxQ, 1e-17) << spec.lawName;
+    EXPECT_LT(maxA, 5e-15) << spec.lawName;
   }
 }
 
@@ -210,6 +221,8 @@ TEST(Vessel, PulseInAGentleTaperFollowsGreensLaw) {
   // reflection when the taper is long against the pulse), Z = ρc/A0: the pressure peak scales as
   // √Z and the flow peak as 1/√Z between two points. Checked for a narrowing artery and a
   // widening vein, both with a uniform reference wave speed (5 m/s, 2 m/s) so that Z ∝ 1/A0.
+  // Measured: P ratio off √Z by 1.0e-4 (artery) and 3.1e-5 (vein), Q ratio off 1/√Z by 0.91 %
+  // and 0.28 %. Bounds: P 5e-4 (4.8×), Q 2 % (2.2×).
   auto withSpeed = [](model::VesselSpec v, double c0) {
     v.youngModulus.reset(), v.wallThickness.reset();
     v.waveSpeed = c0;
@@ -234,7 +247,9 @@ TEST(Vessel, PulseInAGentleTaperFollowsGreensLaw) {
       pa = std::max(pa, v.pressure(ia)), pb = std::max(pb, v.pressure(ib));
       qa = std::max(qa, v.Q[ia]), qb = std::max(qb, v.Q[ib]);
     }
-    EXPECT_NEAR(pb / pa, std::sqrt(Zb / Za), 0.02 * std::sqrt(Zb / Za)) << spec.lawName;
+    std::cout << spec.lawName << " Green's law: P ratio off by " << std::abs(pb / pa / std::sqrt(Zb / Za) - 1) << ", Q ratio by "
+              << std::abs(qb / qa / std::sqrt(Za / Zb) - 1) << " (relative)\n";
+    EXPECT_NEAR(pb / pa, std::sqrt(Zb / Za), 5e-4 * std::sqrt(Zb / Za)) << spec.lawName;
     EXPECT_NEAR(qb / qa, std::sqrt(Za / Zb), 0.02 * std::sqrt(Za / Zb)) << spec.lawName;
   }
 }

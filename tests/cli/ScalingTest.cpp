@@ -44,3 +44,54 @@ TEST(Scaling, WritesMeasuredAndSimulatedCurves) {
   for (std::string l; std::getline(csv, l);) ++lines;
   EXPECT_EQ(lines, 1 + 3 * 8);
 }
+
+// The content of scaling.json, not only its shape: E = S/p in every row; measured rows
+// S(p) = T(1)/T(p) from their own makespans; replayed rows 1 ≤ S ≤ p (a list schedule of the
+// measured task times can neither lose to one worker nor beat p of them); and the schedule
+// simulator's p = 2 makespan, replayed from the p = 1 task times, against the measured p = 2 run.
+// The replay has no synchronisation and no contention, so it predicts at most the measured time
+// on a quiet machine (ratio ≤ 1) and about half of it when the second core is busy. Measured
+// ratio predicted/measured on the shared 2-core development machine (load 3.6–8, 8 runs):
+// sjf 0.67–0.91, lpt 0.41–0.54, steal 0.49–0.61. Band 0.2–1.5: half the lowest measured below,
+// and above 1 only as far as noise in the p = 1 measurement can carry it; it catches a replay
+// off by a factor 2 or more (mis-scaled task times, a worker left out or counted twice).
+TEST(Scaling, CurvesAreConsistentAndTheSimulatorPredictsTheMeasuredP2Run) {
+  const fs::path dir = fs::temp_directory_path() / "hemoloop-scaling-content-test";
+  fs::remove_all(dir);
+  hemoloop::cli::ScalingOptions o;
+  o.model = HEMOLOOP_SOURCE_DIR "/models/benchmarks/aortic_bifurcation.json";
+  o.out = dir.string();
+  o.iterations = 2;
+  o.cores = 2;
+  o.pMax = 8;
+  o.split = 2;
+  o.quiet = true;
+  ASSERT_EQ(hemoloop::cli::scalingCommand(o), 0);
+  std::ifstream in(dir / "scaling.json");
+  const json j = json::parse(in);
+  for (const char* name : {"sjf", "lpt", "steal"}) {
+    const auto& s = j["schedulers"][name];
+    ASSERT_EQ(s["p"].size(), 8u) << name;
+    const double T1 = s["makespan_s"][0].get<double>();
+    ASSERT_GT(T1, 0.0) << name;
+    for (std::size_t i = 0; i < 8; ++i) {
+      const double p = s["p"][i].get<double>(), S = s["S"][i].get<double>(), E = s["E"][i].get<double>();
+      const double T = s["makespan_s"][i].get<double>();
+      EXPECT_NEAR(E, S / p, 1e-12 * S) << name << " p = " << p;
+      if (s["measured"][i].get<bool>()) {
+        EXPECT_NEAR(S, T1 / T, 1e-12 * S) << name << " p = " << p;
+      } else {
+        EXPECT_GE(S, 1.0 - 1e-12) << name << " p = " << p;
+        EXPECT_LE(S, p + 1e-12) << name << " p = " << p;
+      }
+    }
+    const auto& c = j["p2_check"][name];
+    const double predicted = c["predicted_s"].get<double>(), measured = c["measured_s"].get<double>();
+    EXPECT_DOUBLE_EQ(measured, s["makespan_s"][1].get<double>()) << name;
+    EXPECT_NEAR(c["ratio"].get<double>(), predicted / measured, 1e-12) << name;
+    EXPECT_GE(predicted / measured, 0.2) << name;
+    EXPECT_LE(predicted / measured, 1.5) << name;
+    std::cout << name << ": p = 2 makespan simulated " << predicted << " s, measured " << measured << " s, ratio "
+              << predicted / measured << "\n";
+  }
+}

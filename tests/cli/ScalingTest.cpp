@@ -50,11 +50,13 @@ TEST(Scaling, WritesMeasuredAndSimulatedCurves) {
 // measured task times can neither lose to one worker nor beat p of them); and the schedule
 // simulator's p = 2 makespan, replayed from the p = 1 task times, against the measured p = 2 run.
 // The replay has no synchronisation and no contention, so it predicts at most the measured time
-// on a quiet machine (ratio ≤ 1) and about half of it when the second core is busy. Measured
-// ratio predicted/measured on the shared 2-core development machine (load 3.6–8, 8 runs):
-// sjf 0.67–0.91, lpt 0.41–0.54, steal 0.49–0.61. Band 0.2–1.5: half the lowest measured below,
-// and above 1 only as far as noise in the p = 1 measurement can carry it; it catches a replay
-// off by a factor 2 or more (mis-scaled task times, a worker left out or counted twice).
+// on a quiet machine (ratio ≤ 1) and about half of it when the second core is busy; above 1 when
+// the p = 1 measurement was the disturbed one (iterations of ~20 ms: one lost time slice is
+// 10–20 %). Measured ratio predicted/measured on the shared 2-core development machine (load
+// 3.6–8, 8 runs alone, 1 under ctest -j2): sjf 0.67–1.14, lpt 0.41–1.23, steal 0.49–0.61.
+// Band 0.2–2.0, about half the lowest and 1.6× the highest measured: a coarse check that
+// catches a replay off by a factor 2–5 or more (mis-scaled task times, p taken wrong). Issue 5's
+// 10 % needs a quiet machine and the whole body; it is not tested here (README "Validation").
 TEST(Scaling, CurvesAreConsistentAndTheSimulatorPredictsTheMeasuredP2Run) {
   const fs::path dir = fs::temp_directory_path() / "hemoloop-scaling-content-test";
   fs::remove_all(dir);
@@ -90,7 +92,7 @@ TEST(Scaling, CurvesAreConsistentAndTheSimulatorPredictsTheMeasuredP2Run) {
     EXPECT_DOUBLE_EQ(measured, s["makespan_s"][1].get<double>()) << name;
     EXPECT_NEAR(c["ratio"].get<double>(), predicted / measured, 1e-12) << name;
     EXPECT_GE(predicted / measured, 0.2) << name;
-    EXPECT_LE(predicted / measured, 1.5) << name;
+    EXPECT_LE(predicted / measured, 2.0) << name;
     std::cout << name << ": p = 2 makespan simulated " << predicted << " s, measured " << measured << " s, ratio "
               << predicted / measured << "\n";
   }

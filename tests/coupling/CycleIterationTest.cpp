@@ -19,10 +19,15 @@ namespace {
 
 const std::string kBifurcation = HEMOLOOP_SOURCE_DIR "/models/benchmarks/aortic_bifurcation.json";
 
-double rmsRelative(const std::vector<double>& a, const std::vector<double>& ref) {
-  double e = 0, r = 0;
-  for (std::size_t k = 0; k < ref.size(); ++k) e += (a[k] - ref[k]) * (a[k] - ref[k]), r += ref[k] * ref[k];
-  return std::sqrt(e / r);
+/// RMS of a − ref over the cycle relative to ref's swing (max − min: the pulse pressure for a
+/// pressure, the stroke volume for a chamber volume). The one convention for waveform errors in
+/// these tests and the whole-body tests; relative to the RMS of the absolute pressure instead it
+/// would be ~1.7× more lenient on an aortic waveform (mean 94, pulse 55 mmHg).
+double rmsOfSwing(const std::vector<double>& x, const std::vector<double>& r) {
+  double e = 0;
+  for (std::size_t k = 0; k < r.size(); ++k) e += (x[k] - r[k]) * (x[k] - r[k]);
+  const auto [lo, hi] = std::minmax_element(r.begin(), r.end());
+  return std::sqrt(e / double(r.size())) / (*hi - *lo);
 }
 
 }  // namespace
@@ -31,7 +36,9 @@ double rmsRelative(const std::vector<double>& a, const std::vector<double>& ref)
 // iteration's coupling error: linear interpolation of the exchanged series between Δt_c samples
 // (O(Δt_c²)) and what is left of the iteration (J). 2 % is the brief's agreement criterion.
 // The iteration is run far enough (J < 5e-4; J is a relative change per iteration) that its
-// residual lies well below 2 %; the monolithic run to J < 1e-5.
+// residual lies well below 2 %; the monolithic run to J < 1e-5. Pressure errors are RMS relative
+// to the pulse pressure, as in the whole-body tests below. Measured: worst mean Q 0.89 %, worst
+// P RMS 1.66 % of pulse (359 iterations).
 TEST(CycleIteration, BifurcationConvergesToMonolithicPeriodicState) {
   const auto m = model::loadModelFile(kBifurcation);
   coupling::CycleIteration it(m, {"lpt", 2, 1});
@@ -43,12 +50,18 @@ TEST(CycleIteration, BifurcationConvergesToMonolithicPeriodicState) {
   const auto rm = sim.runPeriodic(*m.run.period, 60, 1e-5);
   ASSERT_TRUE(rm.converged);
   ASSERT_EQ(ri.last.t.size(), rm.last.t.size());
+  double worstQ = 0, worstP = 0;
   for (std::size_t v = 0; v < m.vessels.size(); ++v) {
     const double qi = cli::cycleMean(ri.last.Q[v][1]), qm = cli::cycleMean(rm.last.Q[v][1]);
+    worstQ = std::max(worstQ, std::abs(qi - qm) / std::abs(qm));
     EXPECT_NEAR(qi, qm, 0.02 * std::abs(qm)) << m.vessels[v].id;
-    for (int s = 0; s < 3; ++s)
-      EXPECT_LT(rmsRelative(ri.last.P[v][s], rm.last.P[v][s]), 0.02) << m.vessels[v].id << " site " << s;
+    for (int s = 0; s < 3; ++s) {
+      const double e = rmsOfSwing(ri.last.P[v][s], rm.last.P[v][s]);
+      worstP = std::max(worstP, e);
+      EXPECT_LT(e, 0.02) << m.vessels[v].id << " site " << s;
+    }
   }
+  std::cout << fmt::format("[agreement] worst mean Q {:.4f} %, worst P RMS {:.4f} % of pulse\n", 100 * worstQ, 100 * worstP);
 }
 
 // Every task reads only iteration k−1's series and writes only its own outputs, and a junction
@@ -138,12 +151,6 @@ Agreement agreement(const model::Model& m, const coupling::CycleRecord& a, const
     const double e = std::abs(cli::cycleMean(a.Q[v][1]) - qr) / std::max(std::abs(qr), 1e-3 * top);
     if (e > g.meanQ) g.meanQ = e, g.meanQVessel = m.vessels[v].id + " (" + m.vessels[v].name + ")";
   }
-  auto rmsOfSwing = [](const std::vector<double>& x, const std::vector<double>& r) {
-    double e = 0;
-    for (std::size_t k = 0; k < r.size(); ++k) e += (x[k] - r[k]) * (x[k] - r[k]);
-    const auto [lo, hi] = std::minmax_element(r.begin(), r.end());
-    return std::sqrt(e / double(r.size())) / (*hi - *lo);
-  };
   g.aorticP = rmsOfSwing(a.P[m.heart->aorta][0], ref.P[m.heart->aorta][0]);
   for (int c : {solvers::LV, solvers::RV})
     g.chamber = std::max({g.chamber, rmsOfSwing(a.chamberP[c], ref.chamberP[c]), rmsOfSwing(a.chamberV[c], ref.chamberV[c])});
@@ -167,23 +174,44 @@ void expectAgreement(const model::Model& m, const coupling::CycleRecord& a, cons
 // iteration reproduces that cycle. The characteristic exchange solves every 1D–0D end with the
 // monolithic couplers' relations in the monolithic order (local time stepping, the model's), so
 // what is left is the monolithic run's own distance from periodicity (J < 1e-3) and solver
-// tolerances: measured after two iterations J = 4e-4 against the monolithic cycle, worst mean
-// flow 0.06 %, aortic P 0.001 % of pulse, P–V 0.005 %. Cheap (~10 s): it catches any change
-// that moves the fixed point without the long run below.
+// tolerances. Iteration 1 reads the monolithic series, iteration 2 the iteration's own, so both
+// are checked. Measured (J against the monolithic cycle; mean Q, aortic-root P RMS of pulse,
+// LV/RV P–V RMS of swing, as in Agreement):
+//   iteration 1: J 1.57e-4, mean Q 0.0074 %, aortic P 0.00013 %, P–V 0.0029 %
+//   iteration 2: J 4.29e-4, mean Q 0.060 %,  aortic P 0.0012 %,  P–V 0.0051 %
+// Bounds ≤ 5× those (README "Validation"). At the fixed point the lagged exchange's own volume
+// loss is what the correction puts back: measured a bed pressure shift of 0.027 and 0.028 Pa
+// (0.013 ml) per iteration; bound 1/5–5× of it. Cheap (~10 s): it catches any change that moves
+// the fixed point without the long run below.
 TEST(CycleIteration, WholeBodyMonolithicPeriodicStateIsTheFixedPoint) {
   const auto m = model::loadModelFile(HEMOLOOP_SOURCE_DIR "/models/whole_body.json");
   coupling::Simulation sim(m);
   const auto rm = sim.runPeriodic(*m.run.period, 40, 1e-3);
   ASSERT_TRUE(rm.converged);
+  std::cout << "[fixed point] monolithic " << rm.cycles << " cycles (J " << rm.J.back() << ")\n";
   coupling::CycleIteration it(m, {"lpt", 2, 1});
   it.startFrom(sim.network(), rm.last);
-  coupling::CycleRecord rec;
-  for (int k = 0; k < 2; ++k) it.iterate(&rec);
-  const double J = analysis::cycleChange(rm.last.convergenceSignals(), rec.convergenceSignals());
-  std::cout << "[fixed point] monolithic " << rm.cycles << " cycles (J " << rm.J.back() << "), iteration 2 vs it: J "
-            << J << ", volume shift " << it.timings().back().volumeShift << " Pa\n";
-  EXPECT_LT(J, 5e-3);
-  expectAgreement(m, rec, rm.last, 0.005);
+  struct Bound {
+    double J, meanQ, aorticP, chamber;
+  };
+  const Bound bounds[2] = {{5e-4, 3e-4, 5e-6, 1e-4}, {2e-3, 2.5e-3, 5e-5, 2.5e-4}};
+  for (int k = 1; k <= 2; ++k) {
+    coupling::CycleRecord rec;
+    it.iterate(&rec);
+    const double J = analysis::cycleChange(rm.last.convergenceSignals(), rec.convergenceSignals());
+    const auto g = agreement(m, rec, rm.last);
+    std::cout << fmt::format("[fixed point] iteration {} vs monolithic: J {:.3g}, mean Q {:.4f} % ({}), aortic P {:.5f} %, "
+                             "P-V {:.5f} %, volume shift {:.3g} Pa\n",
+                             k, J, 100 * g.meanQ, g.meanQVessel, 100 * g.aorticP, 100 * g.chamber,
+                             it.timings().back().volumeShift);
+    const auto& b = bounds[k - 1];
+    EXPECT_LT(J, b.J) << "iteration " << k;
+    EXPECT_LT(g.meanQ, b.meanQ) << "iteration " << k << ", vessel " << g.meanQVessel;
+    EXPECT_LT(g.aorticP, b.aorticP) << "iteration " << k;
+    EXPECT_LT(g.chamber, b.chamber) << "iteration " << k;
+    EXPECT_GT(it.timings().back().volumeShift, 0.0055) << "iteration " << k;
+    EXPECT_LT(it.timings().back().volumeShift, 0.14) << "iteration " << k;
+  }
 }
 
 // The brief's comparison from the default start (rest, 0D reference pressures): both couplings
@@ -210,8 +238,31 @@ TEST(CycleIteration, WholeBodyReachesMonolithicPeriodicState) {
   std::cout << "[iteration] J < 0.05 first at iteration " << (first - ri.J.begin()) + 2 << ", J_220 = " << ri.J.back()
             << ", " << ri.run.wallSeconds << " s; monolithic " << rm.cycles << " cycles\n";
   EXPECT_LT(ri.J.back(), 0.02);
-  // The correction keeps the blood volume of the start (without it: −47 ml after 150 iterations).
-  EXPECT_NEAR(ri.run.volumeEnd, ri.run.volumeStart, 1e-9 * ri.run.volumeStart);
+  // The lagged exchange does not conserve blood volume; the correction puts back, after every
+  // iteration, what that iteration lost (after the correction the volume is the start's by
+  // construction, so that is not what is tested). Tested: the uncorrected change of every
+  // iteration (volume before its correction − start volume), its sign and size. Measured: a loss in
+  // 214 of 220 iterations (31 ml in the first, from rest; 0.51 ml in the last), 438 ml put back in
+  // all (without the correction: −47 ml after 150 iterations, README). Bounds: a loss in at least
+  // 200; the last loss 0.1–2.5 ml and the total 200–900 ml (within 5× and 2× of the measured).
+  const double V0 = it.targetVolume();
+  const auto& tm = it.timings();
+  ASSERT_EQ(tm.size(), 220u);
+  double lost = 0;
+  int losses = 0;
+  for (const auto& t : tm) {
+    lost += (V0 - t.volume) * 1e6;  // ml
+    if (t.volume < V0) ++losses;
+  }
+  const double lastLoss = (V0 - tm.back().volume) * 1e6;
+  std::cout << fmt::format("[volume] {} of {} iterations lose volume before the correction; {:.1f} ml put back in all, "
+                           "{:.3f} ml after the last\n",
+                           losses, tm.size(), lost, lastLoss);
+  EXPECT_GE(losses, 200);
+  EXPECT_GT(lastLoss, 0.1);
+  EXPECT_LT(lastLoss, 2.5);
+  EXPECT_GT(lost, 200.0);
+  EXPECT_LT(lost, 900.0);
   expectAgreement(m, ri.last, rm.last, 0.02);
 }
 

@@ -4,7 +4,9 @@
 
 #include <cmath>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
+#include <set>
 #include <tbb/global_control.h>
 
 #include "cli/Summary.hpp"
@@ -52,17 +54,28 @@ double vesselStat(const char* id, const char* key) { return run().summary["vesse
 
 }  // namespace
 
-TEST(WholeBody, ConvergesBelowTheTolerance) {
+TEST(WholeBody, ConvergesInTheDocumentedCyclesAlongTheDocumentedJ) {
+  // runPeriodic stops at the first J < 0.05, so J < 0.05 itself cannot fail once converged is
+  // set. What is asserted is what was measured: J < 0.05 first in cycle 7, along the J sequence
+  // of cycles 2 … 7 (README "Validation"), each J within 2 % of its documented value.
   const auto& r = run();
+  std::cout << "J:";
+  for (double j : r.converged.J) std::cout << " " << std::setprecision(6) << j;
+  std::cout << "\n";
   ASSERT_TRUE(r.converged.converged) << "after " << r.converged.cycles << " cycles";
-  EXPECT_LT(r.converged.J.back(), 0.05);
-  // J falls overall (not necessarily monotonically) from the first measured change.
-  EXPECT_LT(r.converged.J.back(), r.converged.J.front());
+  EXPECT_EQ(r.converged.cycles, 7);
+  const std::vector<double> documented = {0.548477, 0.296221, 0.129813, 0.0982488, 0.0558663, 0.0332708};
+  ASSERT_EQ(r.converged.J.size(), documented.size());
+  for (std::size_t k = 0; k < documented.size(); ++k)
+    EXPECT_NEAR(r.converged.J[k], documented[k], 0.02 * documented[k]) << "J of cycle " << k + 2;
 }
 
 TEST(WholeBody, ClosedLoopConservesBloodVolumeOver30Cycles) {
   // No inflow or outflow anywhere: Σ ∫A dx + Σ C·P + chamber volumes stays put (bound 0.1 %).
   const auto& r = run();
+  std::cout << "blood volume: start " << std::setprecision(10) << r.volumeStart * 1e6 << " ml, after 30 cycles "
+            << r.volumeAfter30 * 1e6 << " ml, relative change " << std::setprecision(3)
+            << (r.volumeAfter30 - r.volumeStart) / r.volumeStart << "\n";
   EXPECT_NEAR(r.volumeAfter30, r.volumeStart, 1e-3 * r.volumeStart)
       << "start " << r.volumeStart * 1e6 << " ml, after 30 cycles " << r.volumeAfter30 * 1e6 << " ml";
 }
@@ -223,15 +236,40 @@ TEST(WholeBody, EveryParameterComesFromTheModelFile) {
 
 TEST(WholeBody, OptimisedCodeReachesThePreOptimisationPeriodicState) {
   // tests/data/whole_body_pre_optimisation.json: the periodic state computed before the
-  // performance work (commit 6cf1b0b). Optimisations may change round-off, not results: every
-  // vessel's mean midpoint P and Q within 0.1 % (flows below 1 ml/s: within 1e-3 ml/s).
+  // performance work (commit 6cf1b0b, global time stepping; regenerated only by
+  // scripts/make_regression_reference.py). Optimisations and the model's local time stepping may
+  // change round-off and truncation error, not results: every vessel's mean midpoint P and Q
+  // within 0.1 % of its own reference value (measured: P 0.044 %, Q 0.092 %, R. femoral artery).
+  // The exception are the three communicating arteries of the circle of Willis (19, 20, 31): their
+  // net flow, 0.04–0.08 ml/s, is the small remainder of a to-and-fro flow of ±1–2 ml/s, so the
+  // same absolute change as elsewhere (~1e-4 ml/s, 0.01 % of their swing) is a larger fraction
+  // of it. Measured 0.19, 0.008, 0.22 %; bound 0.5 % (2.3× the largest).
   std::ifstream in(HEMOLOOP_SOURCE_DIR "/tests/data/whole_body_pre_optimisation.json");
+  ASSERT_TRUE(in) << "tests/data/whole_body_pre_optimisation.json";
   const json ref = json::parse(in);
   ASSERT_EQ(ref["cycles"].get<int>(), run().converged.cycles);
+  ASSERT_EQ(ref["vessels"].size(), run().model.vessels.size());
+  const std::set<std::string> communicating = {"19", "20", "31"};
+  double worstP = 0, worstQ = 0, worstCommunicating = 0;
+  std::string worstQVessel;
   for (const auto& [id, v] : ref["vessels"].items()) {
+    ASSERT_TRUE(run().summary["vessels"].contains(id)) << "vessel " << id;
+    EXPECT_EQ(communicating.count(id) == 1,
+              run().summary["vessels"][id]["name"].get<std::string>().find("communicating") != std::string::npos)
+        << "vessel " << id;
     const double p = vesselStat(id.c_str(), "P_mean_mmHg"), q = vesselStat(id.c_str(), "Q_mean_ml_s");
     const double pr = v["P_mean_mmHg"].get<double>(), qr = v["Q_mean_ml_s"].get<double>();
-    EXPECT_NEAR(p, pr, 1e-3 * std::abs(pr)) << "vessel " << id;
-    EXPECT_NEAR(q, qr, std::max(1e-3 * std::abs(qr), 1e-3)) << "vessel " << id;
+    const double eP = std::abs(p - pr) / std::abs(pr), eQ = std::abs(q - qr) / std::abs(qr);
+    worstP = std::max(worstP, eP);
+    EXPECT_LT(eP, 1e-3) << "vessel " << id << ": mean P " << p << " mmHg, reference " << pr;
+    if (communicating.count(id)) {
+      worstCommunicating = std::max(worstCommunicating, eQ);
+      EXPECT_LT(eQ, 5e-3) << "vessel " << id << ": mean Q " << q << " ml/s, reference " << qr;
+    } else {
+      if (eQ > worstQ) worstQ = eQ, worstQVessel = id;
+      EXPECT_LT(eQ, 1e-3) << "vessel " << id << ": mean Q " << q << " ml/s, reference " << qr;
+    }
   }
+  std::cout << "against the pre-optimisation state: worst mean P " << 100 * worstP << " %, worst mean Q " << 100 * worstQ
+            << " % (vessel " << worstQVessel << "), communicating arteries " << 100 * worstCommunicating << " %\n";
 }

@@ -14,23 +14,38 @@
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-// p = 1, 2 are measured, p = 3 … 8 replayed through the simulator; S(1) = T(1)/T(1) = 1 by
-// definition, and the p = 2 check compares the simulator with the measured run.
-TEST(Scaling, WritesMeasuredAndSimulatedCurves) {
-  const fs::path dir = fs::temp_directory_path() / "hemoloop-scaling-test";
-  fs::remove_all(dir);
+namespace {
+
+/// The aortic bifurcation measured at p = 1, 2 (two iterations each, split 2) and replayed to
+/// p = 8, into a fresh folder of its own (ctest runs each test in its own process, in parallel).
+fs::path measureBifurcation(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / name;
+  fs::remove_all(d);
   hemoloop::cli::ScalingOptions o;
   o.model = HEMOLOOP_SOURCE_DIR "/models/benchmarks/aortic_bifurcation.json";
-  o.out = dir.string();
+  o.out = d.string();
   o.iterations = 2;
   o.cores = 2;
   o.pMax = 8;
   o.split = 2;
   o.quiet = true;
-  ASSERT_EQ(hemoloop::cli::scalingCommand(o), 0);
-  ASSERT_TRUE(fs::exists(dir / "scaling.csv"));
+  EXPECT_EQ(hemoloop::cli::scalingCommand(o), 0);
+  return d;
+}
+
+json scalingJson(const fs::path& dir) {
   std::ifstream in(dir / "scaling.json");
-  const json j = json::parse(in);
+  return json::parse(in);
+}
+
+}  // namespace
+
+// p = 1, 2 are measured, p = 3 … 8 replayed through the simulator; S(1) = T(1)/T(1) = 1 by
+// definition, and the p = 2 check compares the simulator with the measured run.
+TEST(Scaling, WritesMeasuredAndSimulatedCurves) {
+  const fs::path dir = measureBifurcation("hemoloop-scaling-test");
+  ASSERT_TRUE(fs::exists(dir / "scaling.csv"));
+  const json j = scalingJson(dir);
   for (const char* name : {"sjf", "lpt", "steal"}) {
     ASSERT_TRUE(j["schedulers"].contains(name)) << name;
     const auto& s = j["schedulers"][name];
@@ -156,19 +171,7 @@ TEST(ScalingReplay, BadCostsFileIsRefused) {
 // catches a replay off by a factor 2–5 or more (mis-scaled task times, p taken wrong). Issue 5's
 // 10 % needs a quiet machine and the whole body; it is not tested here (README "Validation").
 TEST(Scaling, CurvesAreConsistentAndTheSimulatorPredictsTheMeasuredP2Run) {
-  const fs::path dir = fs::temp_directory_path() / "hemoloop-scaling-content-test";
-  fs::remove_all(dir);
-  hemoloop::cli::ScalingOptions o;
-  o.model = HEMOLOOP_SOURCE_DIR "/models/benchmarks/aortic_bifurcation.json";
-  o.out = dir.string();
-  o.iterations = 2;
-  o.cores = 2;
-  o.pMax = 8;
-  o.split = 2;
-  o.quiet = true;
-  ASSERT_EQ(hemoloop::cli::scalingCommand(o), 0);
-  std::ifstream in(dir / "scaling.json");
-  const json j = json::parse(in);
+  const json j = scalingJson(measureBifurcation("hemoloop-scaling-content-test"));
   for (const char* name : {"sjf", "lpt", "steal"}) {
     const auto& s = j["schedulers"][name];
     ASSERT_EQ(s["p"].size(), 8u) << name;

@@ -64,6 +64,8 @@ struct Diagnostics {
   UnitSystem units;
   PlausibilityPolicy policy;
   std::vector<ModelIssue> warnings;
+  /// Where wanted (model/Overrides.hpp): the unit of every number key read, by JSON path.
+  std::map<std::string, std::string>* keyUnits = nullptr;
   void judge(const std::string& path, const std::string& what, const char* quantity, double fileValue) {
     const QuantityRange* q = findQuantity(quantity);
     if (!q) throw std::logic_error(std::string("no plausible range for ") + quantity);
@@ -111,6 +113,7 @@ class Obj {
                                const char* unit = "", const char* quantity = nullptr) {
     const json* v = get(k, required, "a number");
     if (!v) return std::nullopt;
+    if (d_.keyUnits) (*d_.keyUnits)[keyPath(k)] = unit;
     if (!v->is_number()) {
       // NaN and Inf are not JSON; strings such as "NaN" land here too.
       d_.error(keyPath(k), fmt::format("{}'{}' must be a number{}, got {}", prefix(), k,
@@ -213,11 +216,17 @@ Units readUnits(Obj& root, Diagnostics& d) {
   const json* uj = root.object("units", false);
   if (!uj) return u;
   Obj o(*uj, "/units", "units", d);
-  static const std::map<std::string, double> lengths = {{"m", 1.0}, {"cm", 1e-2}, {"mm", 1e-3}};
-  static const std::map<std::string, double> pressures = {
-      {"Pa", 1.0}, {"kPa", 1e3}, {"mmHg", 133.322}, {"dyn/cm2", 0.1}};
-  if (auto s = o.string("length", false, {"m", "cm", "mm"})) u.length = lengths.at(*s), u.lengthName = *s;
-  if (auto s = o.string("pressure", false, {"Pa", "kPa", "mmHg", "dyn/cm2"})) u.pressure = pressures.at(*s), u.pressureName = *s;
+  // The names and factors are the plausibility table's (one list of units, model/Plausibility.hpp).
+  auto read = [&](const char* key, const std::vector<std::pair<const char*, double>>& table, double& factor,
+                  std::string& name) {
+    std::vector<std::string> names;
+    for (const auto& [n, f] : table) names.push_back(n);
+    if (auto s = o.string(key, false, names))
+      for (const auto& [n, f] : table)
+        if (*s == n) factor = f, name = n;
+  };
+  read("length", fileLengthUnits(), u.length, u.lengthName);
+  read("pressure", filePressureUnits(), u.pressure, u.pressureName);
   o.finish();
   return u;
 }
@@ -258,36 +267,37 @@ PlausibilityPolicy readPlausibilityPolicy(const json& j, Diagnostics& d) {
 }
 
 std::optional<Waveform> readWaveform(const json& j, const std::string& path, const std::string& what, double toSI,
-                                     Diagnostics& d) {
+                                     const std::string& unitText, Diagnostics& d) {
+  const char* unit = unitText.c_str();
   Obj o(j, path, what, d);
   if (!o.ok()) return std::nullopt;
   std::optional<Waveform> w;
   int kinds = 0;
   if (o.has("constant")) {
     ++kinds;
-    if (auto v = o.number("constant", true, Range::any())) w = Waveform::constant(*v);
+    if (auto v = o.number("constant", true, Range::any(), 1.0, unit)) w = Waveform::constant(*v);
   }
   if (const json* g = o.object("gaussian", false)) {
     ++kinds;
     Obj go(*g, path + "/gaussian", what, d);
-    auto peak = go.number("peak", true, Range::any());
-    auto t0 = go.number("t0_s", true, Range::any());
-    auto tau = go.number("tau_s", true, Range::positive());
+    auto peak = go.number("peak", true, Range::any(), 1.0, unit);
+    auto t0 = go.number("t0_s", true, Range::any(), 1.0, "s");
+    auto tau = go.number("tau_s", true, Range::positive(), 1.0, "s");
     go.finish();
     if (peak && t0 && tau) w = Waveform::gaussian(*peak, *t0, *tau);
   }
   if (const json* f = o.object("fourier", false)) {
     ++kinds;
     Obj fo(*f, path + "/fourier", what, d);
-    auto T = fo.number("period_s", true, Range::positive());
-    auto a0 = fo.number("a0", true, Range::any());
+    auto T = fo.number("period_s", true, Range::positive(), 1.0, "s");
+    auto a0 = fo.number("a0", true, Range::any(), 1.0, unit);
     auto scale = fo.number("scale", false, Range::any());
     std::vector<std::pair<double, double>> h;
     bool good = true;
     if (const json* hs = fo.array("harmonics", true)) {
       for (std::size_t n = 0; n < hs->size(); ++n) {
         Obj ho((*hs)[n], fmt::format("{}/fourier/harmonics/{}", path, n), what, d);
-        auto a = ho.number("amplitude", true, Range::any());
+        auto a = ho.number("amplitude", true, Range::any(), 1.0, unit);
         auto p = ho.number("phase_rad", true, Range::any());
         ho.finish();
         if (a && p) h.emplace_back(*a, *p);
@@ -437,7 +447,7 @@ void readBoundary(const json& j, std::size_t idx, const Units& u, Model& m, Diag
   if (type && *type == "flow") {
     b.kind = BoundarySpec::Kind::Flow;
     const json* w = o.get("flow", true, "a waveform object");
-    auto wf = w ? readWaveform(*w, path + "/flow", what, u.flow(), d) : std::nullopt;
+    auto wf = w ? readWaveform(*w, path + "/flow", what, u.flow(), u.lengthName + "^3/s", d) : std::nullopt;
     if (wf) judgeWaveform(*wf, u.flow(), path + "/flow", what, "flow", d);
     b.conservative = o.boolean("conservative").value_or(false);
     good = good && wf.has_value();
@@ -449,7 +459,7 @@ void readBoundary(const json& j, std::size_t idx, const Units& u, Model& m, Diag
   } else if (type && *type == "pressure") {
     b.kind = BoundarySpec::Kind::Pressure;
     const json* w = o.get("pressure", true, "a waveform object");
-    auto wf = w ? readWaveform(*w, path + "/pressure", what, u.pressure, d) : std::nullopt;
+    auto wf = w ? readWaveform(*w, path + "/pressure", what, u.pressure, u.pressureName, d) : std::nullopt;
     if (wf) judgeWaveform(*wf, u.pressure, path + "/pressure", what, "pressure", d);
     good = good && wf.has_value();
     if (wf) b.signal = *wf;
@@ -623,7 +633,7 @@ void readHeart(const json& j, const Units& u, Model& m, Diagnostics& d) {
   if (const json* a = o.object("activation", true)) {
     Obj ao(*a, "/heart/activation", "heart activation", d);
     auto get = [&](const char* k, double& into) {
-      if (auto x = ao.number(k, true, Range::nonNegative())) into = *x;
+      if (auto x = ao.number(k, true, Range::nonNegative(), 1.0, "s")) into = *x;
       else good = false;
     };
     get("t_ac_s", h.tAc), get("tau_acp_s", h.tauAcp), get("t_ar_s", h.tAr), get("tau_arp_s", h.tauArp);
@@ -989,8 +999,11 @@ json parseJsonFile(const std::string& path) {
   }
 }
 
-Model loadModel(const json& doc, const std::string& file) {
+Model loadModel(const json& doc, const std::string& file) { return loadModel(doc, file, nullptr); }
+
+Model loadModel(const json& doc, const std::string& file, std::map<std::string, std::string>* keyUnits) {
   Diagnostics d;
+  d.keyUnits = keyUnits;
   Model m;
   m.file = file;
   Obj root(doc, "", "", d);
@@ -1021,7 +1034,7 @@ Model loadModel(const json& doc, const std::string& file) {
     if (auto x = o.integer("min_cells", false, 2, 1000000)) m.numerics.minCells = *x;
     if (auto x = o.number("cfl", false, Range{0.0, 1.0, true, false})) m.numerics.cfl = *x;
     if (auto x = o.number("coupling_dt_s", false, Range::positive(), 1.0, "s", "coupling_step")) m.numerics.couplingDt = *x;
-    if (o.has("time_step_s")) m.numerics.timeStep = o.number("time_step_s", true, Range::positive());
+    if (o.has("time_step_s")) m.numerics.timeStep = o.number("time_step_s", true, Range::positive(), 1.0, "s");
     if (auto s = o.string("junction_pressure", false, {"total", "static", "openbf"}))
       m.numerics.junctionPressure = *s == "total"    ? Numerics::JunctionPressure::Total
                                     : *s == "static" ? Numerics::JunctionPressure::Static
@@ -1038,7 +1051,7 @@ Model loadModel(const json& doc, const std::string& file) {
     if (o.has("period_s")) m.run.period = o.number("period_s", true, Range::positive(), 1.0, "s", "period");
     if (o.has("cycles")) m.run.cycles = o.integer("cycles", true, 1, 100000);
     if (auto x = o.number("tolerance", false, Range::positive())) m.run.tolerance = *x;
-    if (auto x = o.number("output_interval_s", false, Range::positive())) m.run.outputInterval = *x;
+    if (auto x = o.number("output_interval_s", false, Range::positive(), 1.0, "s")) m.run.outputInterval = *x;
     o.finish();
   }
   if (const json* vs = root.array("vessels", true)) {

@@ -3,6 +3,7 @@
 // Every problem found is reported, all at once, each naming the file, the JSON path, the vessel
 // or element, the value and what is accepted. Nothing runs on a model that has errors.
 
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -28,6 +29,10 @@ class ModelError : public std::runtime_error {
 
 /// Parses and validates. `file` is used in messages and to resolve relative paths.
 Model loadModel(const nlohmann::json& doc, const std::string& file);
+/// The same, and records the unit the file writes each number key in ("cm", "mmHg*s/cm^3", "s";
+/// "" for a pure number), by JSON path ("/vessels/33/radius_in"): the one place that knows a
+/// key's dimension, for the overrides (model/Overrides.hpp).
+Model loadModel(const nlohmann::json& doc, const std::string& file, std::map<std::string, std::string>* keyUnits);
 /// Reads the file (JSON; .yaml/.yml goes through the openBF importer) and loads it.
 Model loadModelFile(const std::string& path);
 /// The checks of the run settings that command-line options can change after loading (grid

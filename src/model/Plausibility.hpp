@@ -61,4 +61,25 @@ Plausibility judge(const QuantityRange& q, double fileValue, const UnitSystem& u
 /// The file's unit of q, e.g. "mmHg*s/cm^3".
 std::string fileUnit(const QuantityRange& q, const UnitSystem& units);
 
+/// The units a model file's "units" block may name (length, pressure), with their factor to SI.
+const std::vector<std::pair<const char*, double>>& fileLengthUnits();
+const std::vector<std::pair<const char*, double>>& filePressureUnits();
+
+/// A unit's dimension: powers of kg, m and s.
+struct Dimension {
+  int mass = 0, length = 0, time = 0;
+  bool operator==(const Dimension&) const = default;
+};
+/// "a pressure", "a length^3/pressure" ... for messages.
+std::string dimensionName(const Dimension& d);
+struct ParsedUnit {
+  double toSI = 1.0;
+  Dimension dimension;
+};
+/// Parses a unit written as the loader and the command line write them: names from one table
+/// (the file units above, s, ms, min, ml, l, kg, g) joined by '*' and '/', each with an optional
+/// power ("^3", "^-1" or a trailing digit: cm2), read left to right ("mmHg*s/ml", "cm^3/mmHg",
+/// "dyn/cm2" is one name). "" is a pure number. Throws std::invalid_argument naming the unit.
+ParsedUnit parseUnit(const std::string& text);
+
 }  // namespace hemoloop::model

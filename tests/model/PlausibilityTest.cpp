@@ -13,6 +13,7 @@
 #include <limits>
 
 #include "model/ModelLoader.hpp"
+#include "model/Overrides.hpp"
 #include "support/TestSupport.hpp"
 
 using namespace hemoloop;
@@ -49,7 +50,11 @@ TEST(Plausibility, EveryShippedModelLoadsWithoutAWarning) {
   int n = 0;
   for (const auto& e : fs::recursive_directory_iterator(test::sourceDir() + "/models")) {
     if (e.path().extension() != ".json") continue;
-    const auto m = loadModelFile(e.path().string());
+    // A scenario file is no model: the built-in model with its changes applied must load clean.
+    const bool scenario = e.path().parent_path().filename() == "scenarios";
+    const auto m = scenario ? loadModelWithOverrides(test::sourceDir() + "/models/whole_body.json",
+                                                     readScenario(e.path().string()).operations)
+                            : loadModelFile(e.path().string());
     EXPECT_TRUE(m.warnings.empty()) << formatWarnings(m);
     ++n;
   }

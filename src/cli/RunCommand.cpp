@@ -198,6 +198,13 @@ int runCommand(const RunOptions& optIn) {
       opt.tolerance = resumedNumber(info, "tolerance", 0, 1e300);
       opt.cycles = static_cast<int>(resumedNumber(info, "cycles", resumeState->cyclesDone, 1e9));
       opt.checkpointEvery = static_cast<int>(resumedNumber(info, "checkpoint_every", 0, 1e9));
+      // The run's overrides (--set, --scale, its scenarios' operations), as they were applied.
+      opt.scenarios.clear(), opt.overrides.clear();
+      try {
+        for (const auto& o : info.value("overrides", json::array())) opt.overrides.push_back(model::operationFromJson(o));
+      } catch (const json::exception& e) {
+        throw io::OutputError(fmt::format("checkpoint: 'overrides' is unreadable: {}", e.what()));
+      }
       if (info.value("completed", false) == true) {
         std::cerr << fmt::format("hemoloop: the run in {} completed after {:g} cycles; nothing to resume (its results "
                                  "are there)\n", opt.resume, resumedNumber(info, "cycles_completed", 1, 1e9));
@@ -220,8 +227,12 @@ int runCommand(const RunOptions& optIn) {
   }
   model::Model m;
   const char* stepping = "global";
+  std::vector<model::Scenario> scenarios;
+  std::vector<model::OverrideOp> overrideOps;
+  std::vector<model::AppliedOverride> applied;
   try {
-    m = model::loadModelFile(file);
+    overrideOps = model::scenarioOperations(opt.scenarios, opt.overrides, &scenarios);
+    m = model::loadModelWithOverrides(file, overrideOps, &applied);
   } catch (const model::ModelError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;
@@ -291,12 +302,16 @@ int runCommand(const RunOptions& optIn) {
   const int maxCycles = iteration && !opt.cycles ? std::max(m.run.cycles.value_or(30), kIterationLimit)
                                                  : m.run.cycles.value_or(30);
   // What a resumed run needs to be the same run; the state itself goes to checkpoint.bin.
-  const json computation = periodic ? computationOptions(m, stepping, maxCycles) : json();
-  const json checkpointInfo = {{"model_file", fs::absolute(file).string()}, {"model_hash", modelHash},
+  json computation = periodic ? computationOptions(m, stepping, maxCycles) : json();
+  json overridesGiven = json::array();
+  for (const auto& op : overrideOps) overridesGiven.push_back(model::operationJson(op));
+  if (periodic && !overrideOps.empty()) computation["overrides"] = overridesGiven;  // a changed model is another computation
+  json checkpointInfo = {{"model_file", fs::absolute(file).string()}, {"model_hash", modelHash},
                                {"dx", m.numerics.dx}, {"cfl", m.numerics.cfl}, {"time_stepping", stepping},
                                {"tolerance", m.run.tolerance}, {"cycles", maxCycles},
                                {"checkpoint_every", opt.checkpointEvery}, {"computation", computation},
                                {"computation_hash", hex(io::hashBytes(computation.dump()))}};
+  if (!overrideOps.empty()) checkpointInfo["overrides"] = overridesGiven;
   if (resumeState && info.value("computation", json()) != computation) {
     std::string keys;
     const json was = info.value("computation", json::object());
@@ -313,6 +328,11 @@ int runCommand(const RunOptions& optIn) {
   for (const auto& p : m.probes) names.push_back(p.name);
   json summary = {{"model", m.name}, {"model_file", fs::absolute(file).string()}, {"coupling", "monolithic"},
                   {"threads", threads}};
+  // Every value the overrides changed, and the scenarios they came from (README: "Changing the body").
+  summary["overrides"] = model::overridesJson(applied);
+  summary["scenarios"] = json::array();
+  for (const auto& sc : scenarios)
+    summary["scenarios"].push_back({{"file", fs::absolute(sc.file).string()}, {"description", sc.description}, {"source", sc.source}});
   using End = coupling::Simulation::PeriodicReport::End;
   End end = End::Completed;
   std::string failure;

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "model/Overrides.hpp"
+
 namespace hemoloop::cli {
 
 struct RunOptions {
@@ -27,6 +29,8 @@ struct RunOptions {
   std::string exchange = "characteristic";  ///< --coupling iteration: 1D–0D exchange (see CycleIteration.hpp)
   bool volumeCorrection = true;             ///< --coupling iteration: restore the start volume each iteration
   bool overwrite = false;  ///< remove another run's files from DIR first (else DIR must hold none)
+  std::vector<std::string> scenarios;          ///< --scenario files, applied in order before `overrides`
+  std::vector<model::OverrideOp> overrides;    ///< --set and --scale, in the order given
   std::vector<std::string> given;  ///< the options given on the command line ("--cycles", "model"): checked against --resume
 };
 

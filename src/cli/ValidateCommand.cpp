@@ -6,11 +6,20 @@
 #include "cli/StopSignal.hpp"
 #include "coupling/Simulation.hpp"
 #include "model/ModelLoader.hpp"
+#include "model/Overrides.hpp"
 
 namespace hemoloop::cli {
 
-int validateCommand(const std::vector<std::string>& files, bool strict) {
+int validateCommand(const std::vector<std::string>& files, bool strict, const std::vector<std::string>& scenarios,
+                    const std::vector<model::OverrideOp>& overrides) {
   const std::atomic<bool>& stop = installStopSignals();
+  std::vector<model::OverrideOp> ops;
+  try {
+    ops = model::scenarioOperations(scenarios, overrides);
+  } catch (const model::ModelError& e) {
+    std::cout << "error: " << e.what() << "\n";
+    return 1;
+  }
   int bad = 0;
   for (const auto& f : files) {
     if (stop.load()) {  // between files: what was checked is printed
@@ -18,7 +27,11 @@ int validateCommand(const std::vector<std::string>& files, bool strict) {
       return kInterruptedExit;
     }
     try {
-      const auto m = model::loadModelFile(f);
+      std::vector<model::AppliedOverride> applied;
+      const auto m = model::loadModelWithOverrides(f, ops, &applied);
+      if (!applied.empty())
+        std::cout << fmt::format("{}: {} value{} changed by {} override{}\n", f, applied.size(), applied.size() == 1 ? "" : "s",
+                                 ops.size(), ops.size() == 1 ? "" : "s");
       if (strict) model::throwIfWarnings(m);
       if (!m.warnings.empty()) std::cout << model::formatWarnings(m) << "\n";
       coupling::Simulation sim(m);  // grid, stable step, forced-step check

@@ -13,6 +13,7 @@
 #include "cli/ValidateCommand.hpp"
 #include "model/ModelLoader.hpp"
 #include "model/OpenBFImporter.hpp"
+#include "model/Overrides.hpp"
 
 namespace {
 
@@ -33,6 +34,50 @@ CLI::Validator within(double lo, double hi, bool open = false) {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 CLI::Validator positive() { return within(0, kInf, true); }
 CLI::Validator nonNegative() { return within(0, kInf); }
+
+/// --set, --scale and --scenario on a subcommand (run, validate): a malformed override is a bad
+/// command line (exit 2), found before any model is read.
+struct OverrideOptions {
+  std::vector<std::string> set, scale, scenarios;
+  CLI::Option *setOpt = nullptr, *scaleOpt = nullptr;
+};
+void addOverrideOptions(CLI::App* app, OverrideOptions& o) {
+  using hemoloop::model::OverrideOp;
+  auto syntax = [](OverrideOp::Kind kind) {
+    return CLI::Validator(
+        [kind](std::string& text) -> std::string {
+          try {
+            hemoloop::model::parseOverride(kind, text);
+          } catch (const hemoloop::model::OverrideSyntaxError& e) {
+            return e.what();
+          }
+          return {};
+        },
+        "");
+  };
+  o.setOpt = app->add_option("--set", o.set,
+                             "Change one value or many before the run, PATH=VALUE[UNIT] (repeatable, applied in order): "
+                             "vessels/34/radius_in=0.35cm,\nbeds/M1/*/R=20, vessels/*[law=artery]/wave_speed=6m/s. PATH "
+                             "names elements by id (README: 'Changing the body').")
+                  ->check(syntax(OverrideOp::Kind::Set))->allow_extra_args(false);
+  o.scaleOpt = app->add_option("--scale", o.scale, "Multiply values by a factor, PATH=FACTOR (repeatable, applied in order with --set).")
+                   ->check(syntax(OverrideOp::Kind::Scale))->allow_extra_args(false);
+  app->add_option("--scenario", o.scenarios,
+                  "Apply a scenario file's changes (models/scenarios/; several are applied in order, before --set and --scale).")
+      ->check(CLI::ExistingFile)->allow_extra_args(false);
+}
+/// The --set and --scale of `app` in the order they were given.
+std::vector<hemoloop::model::OverrideOp> orderedOverrides(CLI::App* app, const OverrideOptions& o) {
+  using hemoloop::model::OverrideOp;
+  std::vector<OverrideOp> ops;
+  std::size_t nSet = 0, nScale = 0;
+  for (const CLI::Option* opt : app->parse_order()) {
+    if (opt == o.setOpt && nSet < o.set.size()) ops.push_back(hemoloop::model::parseOverride(OverrideOp::Kind::Set, o.set[nSet++]));
+    if (opt == o.scaleOpt && nScale < o.scale.size())
+      ops.push_back(hemoloop::model::parseOverride(OverrideOp::Kind::Scale, o.scale[nScale++]));
+  }
+  return ops;
+}
 
 }  // namespace
 
@@ -113,6 +158,8 @@ static int mainImpl(int argc, char** argv) {
                   "--coupling iteration: what the 1D-0D interfaces exchange: characteristic (Riemann invariants, as the\n"
                   "junctions) or primitive (P and Q, Dirichlet-Neumann; diverges on the whole-body model).")
       ->check(CLI::IsMember({"characteristic", "primitive"}))->capture_default_str();
+  OverrideOptions runOverrides;
+  addOverrideOptions(run, runOverrides);
   run->add_flag("!--no-volume-correction", ro.volumeCorrection,
                 "--coupling iteration: do not restore the start blood volume after each iteration (a uniform bed\n"
                 "pressure shift; it vanishes at the periodic state).");
@@ -170,6 +217,8 @@ static int mainImpl(int argc, char** argv) {
   val->add_option("models", validateFiles, "model files (.json, or openBF .yaml)")->required();
   bool validateStrict = false;
   val->add_flag("--strict", validateStrict, "A value outside its plausible range makes the file invalid (default: a warning).");
+  OverrideOptions validateOverrides;
+  addOverrideOptions(val, validateOverrides);
 
   auto* cmp = app.add_subcommand("compare",
                                  "Error measures of one probe of a probes.csv against a reference CSV (Xiao et al. 2014 /\n"
@@ -201,6 +250,8 @@ static int mainImpl(int argc, char** argv) {
   if (run->parsed()) {
     for (const auto* o : run->get_options())
       if (o->count() > 0) ro.given.push_back(o->get_name());
+    ro.scenarios = runOverrides.scenarios;
+    ro.overrides = orderedOverrides(run, runOverrides);
     return hemoloop::cli::runCommand(ro);
   }
   if (scl->parsed()) {
@@ -208,7 +259,9 @@ static int mainImpl(int argc, char** argv) {
     return hemoloop::cli::scalingCommand(so);
   }
   if (cmp->parsed()) return hemoloop::cli::compareCommand(co);
-  if (val->parsed()) return hemoloop::cli::validateCommand(validateFiles, validateStrict);
+  if (val->parsed())
+    return hemoloop::cli::validateCommand(validateFiles, validateStrict, validateOverrides.scenarios,
+                                          orderedOverrides(val, validateOverrides));
   if (rep->parsed()) return hemoloop::cli::reportCommand(reportDir, reportQuiet, reportReplay);
   if (bf->parsed()) {
     hemoloop::model::OpenBFImportOptions opt;

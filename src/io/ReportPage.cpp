@@ -260,6 +260,20 @@ const char* const kScript = R"JS(
       '<div class="sub">' + esc(S.model_file || '') + '<br>results: ' + esc(D.dir) + ' · report built ' + esc(D.generated || '') + '</div>' +
       '<div class="chips">' + chips + '</div><div class="cards">' + cards.join('') + '</div>';
     if (S.error) html += '<div class="errorbox"><b>The run failed:</b> ' + esc(S.error) + '</div>';
+    // What this run changed in its model file (--scenario, --set, --scale): summary.json's overrides.
+    var ov = S.overrides || [], scen = S.scenarios || [];
+    if (ov.length) {
+      var ovRows = ov.map(function (o) {
+        return '<tr><td>' + esc(o.path) + '</td><td>' + esc(JSON.stringify(o.old)) + '</td><td>' + esc(JSON.stringify(o['new'])) +
+               '</td><td>' + esc(o.unit || '') + '</td><td>' + esc(o.override) + '</td><td>' + esc(o.origin) + '</td></tr>';
+      }).join('');
+      html += '<details class="src" id="overrides"' + (ov.length <= 20 ? ' open' : '') + '><summary>The model file with ' + ov.length +
+              ' value' + (ov.length === 1 ? '' : 's') + ' changed (--scenario, --set, --scale)</summary>' +
+              (scen.length ? '<ul class="notes">' + scen.map(function (c) { return '<li>scenario ' + esc(c.file) + ': ' + esc(c.description) +
+                                                                             ' Source: ' + esc(c.source) + '</li>'; }).join('') + '</ul>' : '') +
+              '<table><tr><th>path</th><th>in the file</th><th>in this run</th><th>unit</th><th>override</th><th>from</th></tr>' + ovRows +
+              '</table></details>';
+    }
     if (D.notes && D.notes.length) html += '<ul class="notes">' + D.notes.map(function (n) { return '<li>' + esc(n) + '</li>'; }).join('') + '</ul>';
     h.innerHTML = html;
   }

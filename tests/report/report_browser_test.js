@@ -113,7 +113,9 @@ async function main() {
   if (!hemo(['scaling', '--costs', path.join(repo, 'bench', 'paper_table4.json'), '--out', replay, '-q'],
             'hemoloop scaling --costs bench/paper_table4.json')) return;
   if (!hemo(['report', wb, '--replay', replay, '-q'], 'hemoloop report DIR --replay RDIR (with a scaling.json)')) return;
-  if (!hemo(['run', path.join(repo, 'models', 'benchmarks', 'cca.json'), '--out', cca, '-q'], 'hemoloop run of the CCA benchmark')) return;
+  // With an override that changes nothing (factor 1), so that the summary's list of overrides shows.
+  if (!hemo(['run', path.join(repo, 'models', 'benchmarks', 'cca.json'), '--scale', 'blood/density_kg_m3=1', '--out', cca, '-q'],
+            'hemoloop run of the CCA benchmark')) return;
 
   const html = fs.readFileSync(path.join(wb, 'report.html'), 'utf8');
   const mb = html.length / 1e6;
@@ -202,6 +204,9 @@ async function main() {
       check(f.state === st && (st !== 'not-applicable' || /not in this model/i.test(f.na)), 'cca: figure ' + id + ' is ' + st, f.state + (f.na ? ' (' + f.na + ')' : ''));
     }
     check(!cf.some((f) => f.id === 'scaling'), 'cca: no scaling section without scaling.json');
+    const ov = await c.page.evaluate(() => Array.from(document.querySelectorAll('#overrides tr')).map((t) => t.textContent));
+    check(ov.length === 2 && /blood\/density_kg_m3/.test(ov[1]) && /--scale blood\/density_kg_m3=1/.test(ov[1]) && /command line/.test(ov[1]),
+          'cca: the summary lists the override', ov.join(' | '));
     await c.page.screenshot({ path: path.join(out, 'report-cca.png'), fullPage: true });
     check(c.errors.length === 0, 'cca: no console errors', c.errors.join('\n'));
     check(c.network.length === 0, 'cca: no network requests', c.network.join(', '));

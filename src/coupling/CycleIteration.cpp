@@ -56,6 +56,13 @@ CycleIteration::CycleIteration(const model::Model& m, IterationOptions opt) : mo
     throw std::invalid_argument("cycle iteration: exchange must be 'characteristic' or 'primitive', not '" +
                                 opt_.exchange + "'");
   characteristic_ = opt_.exchange == "characteristic";
+  validate(opt_.acceleration);
+  if (opt_.residualTolerance < 0) throw std::invalid_argument("cycle iteration: residual tolerance must be >= 0");
+  const bool accelerated = opt_.acceleration.method != "none";
+  if (accelerated && !characteristic_)
+    throw std::invalid_argument("cycle iteration: acceleration needs the characteristic exchange");
+  if (accelerated && opt_.relaxation != 1.0)
+    throw std::invalid_argument("cycle iteration: --relax and an acceleration exclude each other");
   period_ = *m.run.period;
   dtc_ = m.numerics.couplingDt;
   N_ = std::llround(period_ / dtc_);
@@ -129,6 +136,12 @@ CycleIteration::CycleIteration(const model::Model& m, IterationOptions opt) : mo
   t0_ = 0.0;
   volume0_ = volume();
   buildTasks();
+  if (accelerated) {
+    std::vector<double> x;
+    std::vector<std::size_t> blocks;
+    gather(prev_, x, &blocks);
+    accel_ = std::make_unique<Accelerator>(opt_.acceleration, std::move(blocks));
+  }
 }
 
 CycleIteration::~CycleIteration() = default;
@@ -596,11 +609,27 @@ IterationTiming CycleIteration::iterate(CycleRecord* record) {
       if (recordsAt(n)) record->t.push_back(double(n) * dtc_);
   }
   rec_ = record;
+  std::vector<double> xIn;  // the map's input: the series read and the states this iteration starts from
+  if (accel_) gather(prev_, xIn, nullptr);
   parallel::Executor ex(opt_.scheduler, opt_.threads);
   IterationTiming it;
   it.report = ex.run(tasks_);
   rec_ = nullptr;
-  if (opt_.relaxation != 1.0) {
+  it.residual = seriesResidual(prev_, cur_);
+  if (accel_) {
+    // After every task has finished, sequentially: the same bits for every scheduler and split.
+    // The volume correction is folded into the map: G(x) is the tasks' end state corrected to the
+    // start volume. Volume is linear in the state and every accelerated update is an affine
+    // combination of such corrected outputs (x̃ + ΔX̃ c, x + ω(x̃ − x)), so it keeps the volume too.
+    correctVolume(it);
+    std::vector<double> xOut;
+    gather(cur_, xOut, nullptr);
+    const auto next = accel_->update(xIn, xOut);
+    std::swap(prev_, cur_);
+    scatter(next, prev_);
+    it.omega = accel_->omega();
+    it.columns = accel_->columns();
+  } else if (opt_.relaxation != 1.0) {
     const double w = opt_.relaxation;
     auto blend = [w](std::vector<double>& now, const std::vector<double>& before) {
       for (std::size_t i = 0; i < now.size() && i < before.size(); ++i) now[i] = w * now[i] + (1.0 - w) * before[i];
@@ -613,8 +642,10 @@ IterationTiming CycleIteration::iterate(CycleRecord* record) {
     blend(cur_.Qav, prev_.Qav);
     blend(cur_.Pra, prev_.Pra);
   }
-  std::swap(prev_, cur_);
-  correctVolume(it);
+  if (!accel_) {
+    std::swap(prev_, cur_);
+    correctVolume(it);
+  }
   t0_ += period_;
   ++iteration_;
   it.iteration = iteration_;
@@ -650,6 +681,112 @@ void CycleIteration::correctVolume(IterationTiming& it) {
     b.setState(st);
   }
   it.volumeShift = dP;
+}
+
+void CycleIteration::gather(const Series& s, std::vector<double>& x, std::vector<std::size_t>* blocks) const {
+  x.clear();
+  auto block = [&] {
+    if (blocks) blocks->push_back(x.size());
+  };
+  auto add = [&](const std::vector<double>& v) { x.insert(x.end(), v.begin(), v.end()); };
+  // The exchanged series (all invariants, m/s): one block.
+  block();
+  for (const auto& j : s.Win)
+    for (const auto& e : j) add(e);
+  for (const auto& v : s.WinEnd)
+    for (const auto& e : v) add(e);
+  for (const auto& v : s.Wout)
+    for (const auto& e : v) add(e);
+  // The states the next iteration starts from.
+  block();
+  for (const auto& v : vessels_) add(v.A);
+  block();
+  for (const auto& v : vessels_) add(v.Q);
+  block();
+  for (std::size_t v = 0; v < vessels_.size(); ++v)
+    for (int e = 0; e < 2; ++e)
+      if (zeroDOwned(roles_[v][e])) x.push_back(zeroDEnd_[v][e].A);
+  block();
+  for (std::size_t v = 0; v < vessels_.size(); ++v)
+    for (int e = 0; e < 2; ++e)
+      if (zeroDOwned(roles_[v][e])) x.push_back(zeroDEnd_[v][e].Q);
+  block();
+  for (const auto& c : conds_) add(c->state());
+  block();
+  for (const auto& b : beds_) x.insert(x.end(), b.state().P.begin(), b.state().P.end());
+  block();
+  for (const auto& b : beds_) x.insert(x.end(), b.state().Q.begin(), b.state().Q.end());
+  if (heart_) {
+    // V ×4, valve Q ×4, [open ×4: not accelerated], compartment P, link Q, [last Q_vc, P ×4: derived].
+    const auto h = heart_->state();
+    const std::size_t np = heart_->compartments(), nl = h.size() - 12 - np - 5;
+    block();
+    x.insert(x.end(), h.begin(), h.begin() + 4);
+    block();
+    x.insert(x.end(), h.begin() + 4, h.begin() + 8);
+    block();
+    x.insert(x.end(), h.begin() + 12, h.begin() + 12 + long(np));
+    block();
+    x.insert(x.end(), h.begin() + 12 + long(np), h.begin() + 12 + long(np + nl));
+  }
+}
+
+void CycleIteration::scatter(const std::vector<double>& x, Series& s) {
+  std::size_t i = 0;
+  auto take = [&](std::vector<double>& v) {
+    std::copy(x.begin() + long(i), x.begin() + long(i + v.size()), v.begin());
+    i += v.size();
+  };
+  for (auto& j : s.Win)
+    for (auto& e : j) take(e);
+  for (auto& v : s.WinEnd)
+    for (auto& e : v) take(e);
+  for (auto& v : s.Wout)
+    for (auto& e : v) take(e);
+  for (std::size_t v = 0; v < vessels_.size(); ++v)
+    for (int e = 0; e < 2; ++e) lastWout_[v][e] = s.Wout[v][e][N_];
+  for (auto& v : vessels_) take(v.A);
+  for (auto& v : vessels_) take(v.Q);
+  for (std::size_t v = 0; v < vessels_.size(); ++v)
+    for (int e = 0; e < 2; ++e)
+      if (zeroDOwned(roles_[v][e])) zeroDEnd_[v][e].A = x[i++];
+  for (std::size_t v = 0; v < vessels_.size(); ++v)
+    for (int e = 0; e < 2; ++e)
+      if (zeroDOwned(roles_[v][e])) zeroDEnd_[v][e].Q = x[i++];
+  for (auto& c : conds_) {
+    auto st = c->state();
+    take(st);
+    c->setState(st);
+  }
+  std::vector<solvers::RlcBed::State> bs;
+  for (auto& b : beds_) bs.push_back(b.state());
+  for (auto& st : bs)
+    for (auto& p : st.P) p = x[i++];
+  for (auto& st : bs)
+    for (auto& q : st.Q) q = x[i++];
+  for (std::size_t b = 0; b < beds_.size(); ++b) beds_[b].setState(bs[b]);
+  if (heart_) {
+    auto h = heart_->state();
+    const std::size_t np = heart_->compartments(), nl = h.size() - 12 - np - 5;
+    for (std::size_t k = 0; k < 8; ++k) h[k] = x[i++];
+    for (std::size_t k = 12; k < 12 + np + nl; ++k) h[k] = x[i++];
+    heart_->setState(h);
+  }
+  if (i != x.size()) throw std::logic_error("cycle iteration: accelerated vector of the wrong size");
+}
+
+double CycleIteration::seriesResidual(const Series& in, const Series& out) const {
+  double d = 0, n = 0;
+  auto acc = [&](const std::vector<double>& a, const std::vector<double>& b) {
+    for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) d += (b[i] - a[i]) * (b[i] - a[i]), n += b[i] * b[i];
+  };
+  for (std::size_t j = 0; j < out.Win.size(); ++j)
+    for (std::size_t e = 0; e < out.Win[j].size(); ++e) acc(in.Win[j][e], out.Win[j][e]);
+  for (std::size_t v = 0; v < out.WinEnd.size(); ++v)
+    for (int e = 0; e < 2; ++e) acc(in.WinEnd[v][e], out.WinEnd[v][e]);
+  for (std::size_t v = 0; v < out.Wout.size(); ++v)
+    for (int e = 0; e < 2; ++e) acc(in.Wout[v][e], out.Wout[v][e]);
+  return n > 0 ? std::sqrt(d / n) : 0.0;
 }
 
 double CycleIteration::volume() const {
@@ -698,7 +835,8 @@ Simulation::PeriodicReport CycleIteration::runPeriodic(int maxIterations, double
     }
     if (progress) progress({k, J, wall});
     prevSignals = std::move(signals);
-    if (k > 1 && J < tol) {
+    const bool close = opt_.residualTolerance > 0 ? timings_.back().residual < opt_.residualTolerance : J < tol;
+    if (k > 1 && close) {
       rep.converged = true;
       break;
     }

@@ -51,6 +51,17 @@
 // compartments (a shift common to a bed's three compartments leaves its branch flows unchanged).
 // At a fixed point the state is periodic, so ΔV = 0 and the shift vanishes.
 //
+// Acceleration (IterationOptions::acceleration, Acceleration.hpp): the map x ← G(x) on the vector
+// of the exchanged series (every W_in and W_out sample) and the states an iteration starts from
+// (vessel grids, the 0D tasks' end states, Windkessels, beds, heart), so that G is a function of x
+// alone. Aitken or IQN-ILS computes the next x after all tasks have finished (sequential, fixed
+// order: bit-identical as above). The volume correction is folded into G (applied to the tasks'
+// end state before the update); volume is linear in the state and each update an affine
+// combination of corrected outputs, so the accelerated state keeps the start volume too.
+// Measured on the whole body (issue 19, README): neither reaches the monolithic state faster than
+// the plain iteration, whose convergence is bounded by how fast information crosses the network
+// (one subsystem per iteration) rather than by a slowly contracting mode; 'none' stays the default.
+//
 // J_k (eq. 26) over CycleRecord::convergenceSignals, as in the monolithic scheme, so both report
 // the same Simulation::PeriodicReport.
 
@@ -59,6 +70,7 @@
 #include <string>
 #include <vector>
 
+#include "coupling/Acceleration.hpp"
 #include "coupling/CycleRecord.hpp"
 #include "coupling/Simulation.hpp"
 #include "model/Model.hpp"
@@ -84,6 +96,17 @@ struct IterationOptions {
   std::string exchange = "characteristic";
   /// Restore the start volume after every iteration (a uniform bed pressure shift; see above).
   bool volumeCorrection = true;
+  /// Acceleration of the fixed-point map (Acceleration.hpp; characteristic exchange, relaxation 1).
+  /// What it updates: the exchanged series (every W_in and W_out) and the states carried to the next
+  /// iteration (vessel grids, the end states the 0D tasks solved, Windkessels, beds, the heart's
+  /// volumes, flows and pressures; not its valve flags), so that the map is a function of that vector
+  /// alone. The volume correction acts after the accelerated update, on the state that starts the
+  /// next iteration; the accelerator sees that corrected state as the next input.
+  AccelerationOptions acceleration = {};
+  /// > 0: stop when the relative residual of the map over the exchanged series,
+  /// ‖W^k − W^{k−1}‖₂ / ‖W^k‖₂ (every W_in and W_out sample), falls below it; J is still computed.
+  /// 0: stop on J < tol as eq. 26.
+  double residualTolerance = 0;
 };
 
 /// Timing of one iteration's task set.
@@ -96,6 +119,11 @@ struct IterationTiming {
   std::array<double, 4> kindSeconds{};  ///< Σ task times per kind F, C, H, R
   double volume = 0;       ///< blood volume after the iteration's tasks, before any correction [m³]
   double volumeShift = 0;  ///< the correction's bed pressure shift δP [Pa] (0 without correction)
+  /// Relative residual of the map over the exchanged series, ‖W^k − W^{k−1}‖ / ‖W^k‖ (W^k what this
+  /// iteration computed, W^{k−1} what it read).
+  double residual = 0;
+  double omega = 1;  ///< aitken: its ω; iqn-ils: the columns used
+  int columns = 0;   ///< iqn-ils: columns (earlier iterations) in the least squares
   parallel::ExecutionReport report;
 };
 
@@ -171,6 +199,10 @@ class CycleIteration {
            r.kind == EndKind::HeartCava;
   }
   void correctVolume(IterationTiming& it);
+  /// The accelerated vector: series s, then the current states. blocks (may be null): block offsets.
+  void gather(const Series& s, std::vector<double>& x, std::vector<std::size_t>* blocks) const;
+  void scatter(const std::vector<double>& x, Series& s);
+  double seriesResidual(const Series& in, const Series& out) const;
 
   void runJunction(int j, int n0, int n1, const Series& in, Series& out);
   void buildTasks();
@@ -204,6 +236,7 @@ class CycleIteration {
   std::vector<std::array<double, 2>> lastWout_;  ///< W_out at the end of the previous iteration
 
   Series prev_, cur_;
+  std::unique_ptr<Accelerator> accel_;
   CycleRecord* rec_ = nullptr;  ///< the record the current iteration's tasks fill
   std::vector<parallel::Task> tasks_;
   std::vector<IterationTiming> timings_;

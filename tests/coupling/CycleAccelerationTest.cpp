@@ -1,0 +1,227 @@
+// Acceleration of the cycle iteration (coupling/Acceleration.hpp; issue 19): Aitken and IQN-ILS on
+// the exchanged series and the carried states, against the monolithic periodic state.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fmt/format.h>
+#include <iostream>
+
+#include "analysis/CycleChange.hpp"
+#include "coupling/Acceleration.hpp"
+#include "coupling/AgreementHelpers.hpp"
+#include "coupling/CycleIteration.hpp"
+#include "coupling/Simulation.hpp"
+#include "model/ModelLoader.hpp"
+#include "model/OpenBFImporter.hpp"
+#include "support/TestSupport.hpp"
+
+using namespace hemoloop;
+using namespace hemoloop::testing;
+
+namespace {
+
+const std::string kBifurcation = HEMOLOOP_SOURCE_DIR "/models/benchmarks/aortic_bifurcation.json";
+const std::string kWholeBody = HEMOLOOP_SOURCE_DIR "/models/whole_body.json";
+
+model::Model adan56() {
+  const std::string yaml = test::dataDir() + "/boileau2015/adan56/openBF_adan56.yaml";
+  model::OpenBFImportOptions opt;
+  opt.openbfV2 = true;
+  return model::loadModel(model::importOpenBF(yaml, opt), yaml);
+}
+
+/// Worst errors of cycle a against ref: every vessel's mean outlet flow (floor 1e-3 of the largest,
+/// as Agreement), every vessel site's pressure RMS of its swing, and with a heart the Agreement's
+/// aortic-root pressure and LV/RV P–V.
+struct Errors {
+  double meanQ = 0, P = 0, aorticP = 0, chamber = 0;
+  double worst() const { return std::max({meanQ, P, aorticP, chamber}); }
+};
+
+Errors errors(const model::Model& m, const coupling::CycleRecord& a, const coupling::CycleRecord& ref) {
+  Errors e;
+  double top = 0;
+  for (const auto& q : ref.Q) top = std::max(top, std::abs(cli::cycleMean(q[1])));
+  for (std::size_t v = 0; v < m.vessels.size(); ++v) {
+    const double qr = cli::cycleMean(ref.Q[v][1]);
+    e.meanQ = std::max(e.meanQ, std::abs(cli::cycleMean(a.Q[v][1]) - qr) / std::max(std::abs(qr), 1e-3 * top));
+    for (int s = 0; s < 3; ++s) e.P = std::max(e.P, rmsOfSwing(a.P[v][s], ref.P[v][s]));
+  }
+  if (m.heart) {
+    const auto g = agreement(m, a, ref);
+    e.aorticP = g.aorticP, e.chamber = g.chamber;
+  }
+  return e;
+}
+
+struct Trace {
+  std::vector<Errors> err;       ///< [iteration − 1]
+  std::vector<double> residual;  ///< [iteration − 1]
+  std::vector<double> J;         ///< [iteration − 1], NaN for the first
+  /// First iteration (1-based) from which on the worst error stays below `bound`; 0 if none.
+  int firstBelow(double bound, bool whole = true) const {
+    int k = 0;
+    for (std::size_t i = err.size(); i-- > 0;) {
+      const double w = whole ? err[i].worst() : std::max({err[i].meanQ, err[i].aorticP, err[i].chamber});
+      if (w >= bound) break;
+      k = int(i) + 1;
+    }
+    return k;
+  }
+};
+
+/// `iterations` iterations from the model's start, errors against ref after each.
+Trace trace(const model::Model& m, coupling::IterationOptions o, const coupling::CycleRecord& ref, int iterations,
+            bool print) {
+  coupling::CycleIteration it(m, o);
+  Trace t;
+  analysis::CycleSignals prev;
+  for (int k = 1; k <= iterations; ++k) {
+    coupling::CycleRecord rec;
+    const auto tm = it.iterate(&rec);
+    auto sig = rec.convergenceSignals();
+    t.J.push_back(k > 1 ? analysis::cycleChange(prev, sig) : NAN);
+    prev = std::move(sig);
+    t.residual.push_back(tm.residual);
+    t.err.push_back(errors(m, rec, ref));
+    if (print) {
+      const auto& e = t.err.back();
+      std::cout << fmt::format("[{}] {:3d}  J {:.3e}  res {:.3e}  meanQ {:.3f} %  P {:.3f} %  aoP {:.3f} %  PV {:.3f} %  "
+                               "cols {}  omega {:.3g}  dP {:.3g}\n",
+                               o.acceleration.method, k, t.J.back(), tm.residual, 100 * e.meanQ, 100 * e.P,
+                               100 * e.aorticP, 100 * e.chamber, tm.columns, tm.omega, tm.volumeShift)
+                << std::flush;
+    }
+  }
+  return t;
+}
+
+coupling::IterationOptions accelerated(const std::string& method) {
+  coupling::IterationOptions o{"lpt", 2, 1};
+  o.acceleration.method = method;
+  return o;
+}
+
+}  // namespace
+
+// Measurement, not a check (run with --gtest_also_run_disabled_tests): the table of the README's
+// cycle-iteration paragraph. HEMOLOOP_ACC_MODEL = whole_body (default), bifurcation or adan56;
+// HEMOLOOP_ACC_METHOD = none, aitken, iqn-ils; HEMOLOOP_ACC_ITERATIONS; HEMOLOOP_ACC_DX [m].
+TEST(CycleAcceleration, DISABLED_Measure) {
+  auto env = [](const char* k, const char* d) {
+    const char* v = std::getenv(k);
+    return std::string(v ? v : d);
+  };
+  const std::string which = env("HEMOLOOP_ACC_MODEL", "whole_body");
+  model::Model m = which == "adan56" ? adan56() : model::loadModelFile(which == "bifurcation" ? kBifurcation : kWholeBody);
+  const std::string dx = env("HEMOLOOP_ACC_DX", "");
+  if (!dx.empty()) m.numerics.dx = std::stod(dx);
+  m.run.outputInterval = m.numerics.couplingDt;
+  coupling::Simulation sim(m);
+  const auto rm = sim.runPeriodic(*m.run.period, 60, 1e-4);
+  std::cout << "[monolithic] " << rm.cycles << " cycles, J " << rm.J.back() << "\n";
+  auto o = accelerated(env("HEMOLOOP_ACC_METHOD", "iqn-ils"));
+  if (const char* w = std::getenv("HEMOLOOP_ACC_OMEGA")) o.acceleration.initialRelaxation = std::stod(w);
+  if (const char* c = std::getenv("HEMOLOOP_ACC_COLUMNS")) o.acceleration.maxColumns = std::stoi(c);
+  if (const char* f = std::getenv("HEMOLOOP_ACC_FILTER")) o.acceleration.filter = f;
+  if (const char* f = std::getenv("HEMOLOOP_ACC_FILTER_LIMIT")) o.acceleration.filterLimit = std::stod(f);
+  const auto t = trace(m, o, rm.last, std::stoi(env("HEMOLOOP_ACC_ITERATIONS", "40")), true);
+  std::cout << "[measure] within 1 % from iteration " << t.firstBelow(0.01, false) << " (criteria of the brief), "
+            << t.firstBelow(0.01) << " (every vessel's P too); within 0.5 % from " << t.firstBelow(0.005) << "\n";
+}
+
+TEST(CycleAcceleration, RejectsBadOptions) {
+  const auto m = model::loadModelFile(kBifurcation);
+  for (auto bad : {std::string("newton"), std::string("")}) {
+    auto o = accelerated(bad);
+    EXPECT_THROW(coupling::CycleIteration(m, o), std::invalid_argument) << bad;
+  }
+  auto o = accelerated("iqn-ils");
+  o.acceleration.filter = "qr9";
+  EXPECT_THROW(coupling::CycleIteration(m, o), std::invalid_argument);
+  o = accelerated("aitken");
+  o.relaxation = 0.5;
+  EXPECT_THROW(coupling::CycleIteration(m, o), std::invalid_argument);
+  o = accelerated("aitken");
+  o.exchange = "primitive";
+  EXPECT_THROW(coupling::CycleIteration(m, o), std::invalid_argument);
+  o = accelerated("iqn-ils");
+  o.acceleration.initialRelaxation = 0;
+  EXPECT_THROW(coupling::CycleIteration(m, o), std::invalid_argument);
+}
+
+// The accelerator on a linear map x ← Mx + b, contractive but slow (spectral radius 0.98): IQN-ILS
+// with all columns is GMRES-like and lands on the fixed point within n + 1 updates; Aitken far
+// faster than the plain iteration.
+TEST(CycleAcceleration, LinearFixedPoint) {
+  const int n = 6;
+  std::vector<double> diag = {0.98, 0.9, -0.7, 0.5, 0.3, -0.95}, b = {1, -2, 0.5, 3, -1, 2};
+  auto G = [&](const std::vector<double>& x) {
+    std::vector<double> y(n);
+    for (int i = 0; i < n; ++i) y[i] = diag[i] * x[i] + b[i] + (i > 0 ? 0.05 * x[i - 1] : 0.0);
+    return y;
+  };
+  // The fixed point by forward substitution.
+  std::vector<double> xs(n);
+  for (int i = 0; i < n; ++i) xs[i] = (b[i] + (i > 0 ? 0.05 * xs[i - 1] : 0.0)) / (1 - diag[i]);
+  auto error = [&](const std::vector<double>& x) {
+    double e = 0;
+    for (int i = 0; i < n; ++i) e = std::max(e, std::abs(x[i] - xs[i]));
+    return e;
+  };
+  auto run = [&](const std::string& method, int updates) {
+    coupling::AccelerationOptions o;
+    o.method = method;
+    o.filter = "qr2";
+    o.filterLimit = 1e-10;
+    coupling::Accelerator acc(o, {0});
+    std::vector<double> x(n, 0.0);
+    for (int k = 0; k < updates; ++k) x = acc.update(x, G(x));
+    return error(x);
+  };
+  EXPECT_GT(run("none", 10), 1.0);
+  EXPECT_LT(run("iqn-ils", n + 2), 1e-8);
+  EXPECT_LT(run("aitken", 40), 0.1 * run("none", 40));
+}
+
+// Bit-identical for every scheduler, split and thread count with either accelerator: the update is
+// computed once all tasks of an iteration have finished, sequentially.
+TEST(CycleAcceleration, BitIdenticalForEverySchedulerSplitAndThreadCount) {
+  const auto m = model::loadModelFile(kBifurcation);
+  for (const std::string method : {"aitken", "iqn-ils"}) {
+    auto runWith = [&](std::string sched, int p, int split) {
+      auto o = accelerated(method);
+      o.scheduler = sched, o.threads = p, o.split = split;
+      coupling::CycleIteration it(m, o);
+      return it.runPeriodic(6, 0.0);
+    };
+    const auto ref = runWith("sjf", 1, 1);
+    for (const auto& [s, p, k] : std::vector<std::tuple<std::string, int, int>>{{"lpt", 2, 3}, {"steal", 2, 8}}) {
+      const auto r = runWith(s, p, k);
+      EXPECT_EQ(r.J, ref.J) << method << " " << s;
+      for (std::size_t v = 0; v < m.vessels.size(); ++v)
+        for (int site = 0; site < 3; ++site) {
+          EXPECT_EQ(r.last.P[v][site], ref.last.P[v][site]) << method << " " << s;
+          EXPECT_EQ(r.last.Q[v][site], ref.last.Q[v][site]) << method << " " << s;
+        }
+    }
+  }
+}
+
+// The residual stop: with residualTolerance the run ends at the first iteration whose relative
+// residual over the exchanged series is below it (J still computed), and not before.
+TEST(CycleAcceleration, ResidualStopEndsAtTheFirstIterationBelowTolerance) {
+  const auto m = model::loadModelFile(kBifurcation);
+  coupling::IterationOptions o{"lpt", 2, 1};
+  o.residualTolerance = 1e-3;
+  coupling::CycleIteration it(m, o);
+  const auto r = it.runPeriodic(400, 0.0);
+  ASSERT_TRUE(r.converged);
+  const auto& tm = it.timings();
+  ASSERT_EQ(int(tm.size()), r.cycles);
+  EXPECT_LT(tm.back().residual, 1e-3);
+  for (std::size_t k = 1; k + 1 < tm.size(); ++k) EXPECT_GE(tm[k].residual, 1e-3) << "iteration " << k + 1;
+  EXPECT_EQ(r.J.size(), tm.size() - 1);
+  std::cout << "[residual stop] " << r.cycles << " iterations, residual " << tm.back().residual << ", J "
+            << r.J.back() << "\n";
+}

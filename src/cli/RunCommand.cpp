@@ -276,8 +276,11 @@ int runCommand(const RunOptions& optIn) {
       return 1;
     }
     try {
-      iteration.emplace(m, coupling::IterationOptions{opt.scheduler, threads, opt.split, opt.relaxation, opt.exchange,
-                                                      opt.volumeCorrection});
+      coupling::IterationOptions io{opt.scheduler, threads, opt.split, opt.relaxation, opt.exchange,
+                                    opt.volumeCorrection};
+      io.acceleration = {opt.acceleration, opt.initialRelaxation, opt.reusedIterations, opt.filter, opt.filterLimit};
+      io.residualTolerance = opt.residualTolerance;
+      iteration.emplace(m, io);
     } catch (const std::invalid_argument& e) {
       std::cerr << "error: " << e.what() << "\n";
       return 1;
@@ -331,6 +334,9 @@ int runCommand(const RunOptions& optIn) {
       if (!opt.quiet)
         std::cerr << fmt::format("  periodic run: period {:g} s, at most {} {}, stop at J < {:g}\n", *m.run.period,
                                  maxCycles, iteration ? "iterations" : "cycles", m.run.tolerance);
+      if (!opt.quiet && iteration && opt.residualTolerance > 0)
+        std::cerr << fmt::format("  (the iteration stops at a relative residual < {:g} instead; J is reported)\n",
+                                 opt.residualTolerance);
       double wallSoFar = 0;
       coupling::Simulation::PeriodicReport pr;
       auto onCycle = [&](const coupling::Simulation::CycleInfo& c) {
@@ -339,8 +345,8 @@ int runCommand(const RunOptions& optIn) {
         const double left = (maxCycles - c.cycle) * wallSoFar / c.cycle;
         // The iteration does not conserve volume by itself: show its drift and the correction.
         const std::string vol =
-            iteration ? fmt::format("  V = {:.2f} ml (dP = {:+.3g} Pa)", iteration->timings().back().volume * 1e6,
-                                    iteration->timings().back().volumeShift)
+            iteration ? fmt::format("  residual {:.3e}  V = {:.2f} ml (dP = {:+.3g} Pa)", iteration->timings().back().residual,
+                                    iteration->timings().back().volume * 1e6, iteration->timings().back().volumeShift)
                       : std::string();
         std::cerr << fmt::format("  cycle {:3d}  J = {:<10}  {:.2f} s  (at most {:.0f} s left){}\n", c.cycle,
                                  std::isnan(c.J) ? std::string("-") : fmt::format("{:.3e}", c.J), c.wallSeconds, left,

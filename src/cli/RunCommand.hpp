@@ -26,6 +26,14 @@ struct RunOptions {
   int split = 1;
   std::string exchange = "characteristic";  ///< --coupling iteration: 1D–0D exchange (see CycleIteration.hpp)
   bool volumeCorrection = true;             ///< --coupling iteration: restore the start volume each iteration
+  // --coupling iteration: acceleration of the fixed-point map (coupling/Acceleration.hpp) and the
+  // residual stop (0: J < tolerance as eq. 26).
+  std::string acceleration = "none";
+  double initialRelaxation = 0.5;
+  int reusedIterations = 20;
+  std::string filter = "qr2";
+  double filterLimit = 1e-2;
+  double residualTolerance = 0;
   bool overwrite = false;  ///< remove another run's files from DIR first (else DIR must hold none)
   std::vector<std::string> given;  ///< the options given on the command line ("--cycles", "model"): checked against --resume
 };

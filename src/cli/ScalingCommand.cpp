@@ -27,13 +27,14 @@ using nlohmann::json;
 json iterationTimingsJson(const coupling::CycleIteration& it) {
   json j = {{"scheduler", it.options().scheduler}, {"threads", it.options().threads}, {"split", it.options().split},
             {"tasks", it.tasks().size()}, {"exchange", it.options().exchange},
-            {"volume_correction", it.options().volumeCorrection}, {"target_volume_ml", it.targetVolume() * 1e6}};
+            {"volume_correction", it.options().volumeCorrection}, {"target_volume_ml", it.targetVolume() * 1e6},
+            {"acceleration", it.options().acceleration.method}, {"residual_tolerance", it.options().residualTolerance}};
   json rows = json::array();
   for (const auto& t : it.timings())
     rows.push_back({{"iteration", t.iteration}, {"makespan_s", t.makespan}, {"task_seconds", t.taskSeconds},
                     {"S", t.speedup}, {"E", t.efficiency}, {"C_Loss", t.cLoss}, {"C_Var", t.cVar},
                     {"busy_s", t.report.busySeconds}, {"volume_ml", t.volume * 1e6},
-                    {"volume_shift_Pa", t.volumeShift},
+                    {"volume_shift_Pa", t.volumeShift}, {"residual", t.residual}, {"columns", t.columns},
                     {"kind_seconds", {{"F", t.kindSeconds[0]}, {"C", t.kindSeconds[1]}, {"H", t.kindSeconds[2]}, {"R", t.kindSeconds[3]}}}});
   j["iterations"] = rows;
   return j;

@@ -116,6 +116,27 @@ static int mainImpl(int argc, char** argv) {
   run->add_flag("!--no-volume-correction", ro.volumeCorrection,
                 "--coupling iteration: do not restore the start blood volume after each iteration (a uniform bed\n"
                 "pressure shift; it vanishes at the periodic state).");
+  run->add_option("--acceleration", ro.acceleration,
+                  "--coupling iteration: acceleration of the fixed-point map on the exchanged series and carried\n"
+                  "states: none (eq. 25 as written), aitken (dynamic under-relaxation) or iqn-ils (interface\n"
+                  "quasi-Newton, least squares over earlier iterations, as preCICE).")
+      ->check(CLI::IsMember({"none", "aitken", "iqn-ils"}))->capture_default_str();
+  run->add_option("--initial-relaxation", ro.initialRelaxation,
+                  "--acceleration aitken|iqn-ils: relaxation of the first update (aitken's first omega).")
+      ->check(within(0.01, 1.0))->capture_default_str();
+  run->add_option("--reused-iterations", ro.reusedIterations,
+                  "--acceleration iqn-ils: earlier iterations (least-squares columns) kept at most.")
+      ->check(within(1, 200))->capture_default_str();
+  run->add_option("--filter", ro.filter, "--acceleration iqn-ils: QR filter of the least squares: none, qr1 or qr2.")
+      ->check(CLI::IsMember({"none", "qr1", "qr2"}))->capture_default_str();
+  run->add_option("--filter-limit", ro.filterLimit, "--acceleration iqn-ils: the filter's limit epsilon.")
+      ->check(within(0.0, 0.5))->capture_default_str();
+  run->add_option("--residual-tol", ro.residualTolerance,
+                  "--coupling iteration: stop when the relative residual of the fixed-point map over the exchanged\n"
+                  "series, |W_k - W_k-1| / |W_k|, is below this (J is still computed and reported); 0: stop on\n"
+                  "J < run.tolerance as the paper (eq. 26). J < 0.05 does not promise closeness: unaccelerated, the\n"
+                  "whole body stops 10 % away from its periodic state.")
+      ->check(within(0.0, 1.0))->capture_default_str();
 
   hemoloop::cli::ScalingOptions so;
   auto* scl = app.add_subcommand("scaling",

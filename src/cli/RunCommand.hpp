@@ -30,7 +30,7 @@ struct RunOptions {
   // residual stop (0: J < tolerance as eq. 26).
   std::string acceleration = "none";
   double initialRelaxation = 0.5;
-  int reusedIterations = 20;
+  int reusedIterations = 100;
   std::string filter = "qr2";
   double filterLimit = 1e-2;
   double residualTolerance = 0;

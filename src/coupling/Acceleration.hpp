@@ -29,7 +29,7 @@ namespace hemoloop::coupling {
 struct AccelerationOptions {
   std::string method = "none";     ///< none, aitken, iqn-ils
   double initialRelaxation = 0.5;  ///< ω of the first update (aitken's ω_0)
-  int maxColumns = 20;             ///< iqn-ils: columns (previous iterations) kept at most
+  int maxColumns = 100;            ///< iqn-ils: columns (previous iterations) kept at most
   std::string filter = "qr2";      ///< iqn-ils: none, qr1, qr2
   double filterLimit = 1e-2;       ///< iqn-ils: the filter's ε
 };

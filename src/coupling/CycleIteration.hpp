@@ -58,9 +58,10 @@
 // order: bit-identical as above). The volume correction is folded into G (applied to the tasks'
 // end state before the update); volume is linear in the state and each update an affine
 // combination of corrected outputs, so the accelerated state keeps the start volume too.
-// Measured on the whole body (issue 19, README): neither reaches the monolithic state faster than
-// the plain iteration, whose convergence is bounded by how fast information crosses the network
-// (one subsystem per iteration) rather than by a slowly contracting mode; 'none' stays the default.
+// Measured (issue 19, README): on the whole body no accelerator reaches the monolithic state faster
+// than the plain iteration within 60 iterations; on the aortic bifurcation IQN-ILS keeping every
+// earlier iteration is within 0.5 % after 57 (the plain iteration needs ~360). 'none' stays the
+// default.
 //
 // J_k (eq. 26) over CycleRecord::convergenceSignals, as in the monolithic scheme, so both report
 // the same Simulation::PeriodicReport.

@@ -225,3 +225,25 @@ TEST(CycleAcceleration, ResidualStopEndsAtTheFirstIterationBelowTolerance) {
   std::cout << "[residual stop] " << r.cycles << " iterations, residual " << tm.back().residual << ", J "
             << r.J.back() << "\n";
 }
+
+// IQN-ILS keeping every earlier iteration (no column limit reached) on Boileau's aortic bifurcation:
+// within 0.5 % of the monolithic periodic state after 60 iterations, where the plain iteration
+// needs ~360 to come within 2 % (BifurcationConvergesToMonolithicPeriodicState). Measured at
+// iteration 60: worst mean Q 0.037 %, worst P RMS 0.147 % of pulse (residual 1.0e-4); within 0.5 %
+// from iteration 57 on; at 20 columns it stalls at ~15 % (README). Bound: the 0.5 %.
+TEST(CycleAcceleration, BifurcationIqnIlsWithinHalfPercentIn60Iterations) {
+  auto m = model::loadModelFile(kBifurcation);
+  m.run.outputInterval = m.numerics.couplingDt;
+  coupling::Simulation sim(m);
+  const auto rm = sim.runPeriodic(*m.run.period, 60, 1e-4);
+  ASSERT_TRUE(rm.converged);
+  auto o = accelerated("iqn-ils");
+  o.acceleration.maxColumns = 100;
+  const auto t = trace(m, o, rm.last, 60, false);
+  const auto& e = t.err.back();
+  std::cout << fmt::format("[iqn-ils] bifurcation, iteration 60: mean Q {:.3f} %, P RMS {:.3f} % of pulse, residual {:.3g}\n",
+                           100 * e.meanQ, 100 * e.P, t.residual.back());
+  EXPECT_LT(e.meanQ, 0.005);
+  EXPECT_LT(e.P, 0.005);
+  EXPECT_LT(t.residual.back(), 1e-3);
+}

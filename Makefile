@@ -17,6 +17,8 @@ bench: deps
 	cmake --build $(BUILD) -j $(JOBS)
 	./$(BUILD)/hemoloop_bench
 	HEMOLOOP=$(BUILD)/hemoloop bench/whole_body.sh
+	HEMOLOOP_REPORT_OPEN_LIMIT_MS=2000 node tests/report/report_browser_test.js --hemoloop $(BUILD)/hemoloop \
+	  --chromium "$$(command -v chromium)" --out $(BUILD)/bench-report
 
 # The test suite built with AddressSanitizer and UndefinedBehaviorSanitizer (the long whole-body,
 # ADAN56, browser and iteration suites excluded: they add minutes, not coverage).

@@ -13,7 +13,9 @@
 //    output directory.
 //
 //   node tests/report/report_browser_test.js --hemoloop build/hemoloop --out DIR [--chromium PATH]
-// Environment: HEMOLOOP_REPORT_OPEN_LIMIT_MS (default 2000), HEMOLOOP_REPORT_SIZE_LIMIT_MB (10).
+// Environment: HEMOLOOP_REPORT_SIZE_LIMIT_MB (10); HEMOLOOP_REPORT_OPEN_LIMIT_MS: the open-time
+// budget. It is a performance budget, so `make bench` sets it (2000 ms); in the test suite the open
+// time is printed, not asserted (a loaded machine doubles it: performance is measured in benchmarks).
 'use strict';
 
 const { chromium } = require('playwright-core');
@@ -30,7 +32,7 @@ const repo = path.resolve(__dirname, '..', '..');
 const hemoloop = path.resolve(arg('hemoloop', path.join(repo, 'build', 'hemoloop')));
 const out = path.resolve(arg('out', path.join(os.tmpdir(), 'hemoloop-report-browser')));
 const chromiumPath = arg('chromium', '/usr/bin/chromium');
-const openLimitMs = Number(process.env.HEMOLOOP_REPORT_OPEN_LIMIT_MS || 2000);
+const openLimitMs = process.env.HEMOLOOP_REPORT_OPEN_LIMIT_MS ? Number(process.env.HEMOLOOP_REPORT_OPEN_LIMIT_MS) : null;
 const sizeLimitMB = Number(process.env.HEMOLOOP_REPORT_SIZE_LIMIT_MB || 10);
 
 let passed = 0, failed = 0;
@@ -187,8 +189,11 @@ async function main() {
     await p2.waitForFunction(() => window.hemoloopReport && window.hemoloopReport.ready, null, { timeout: 30000 });
     const open2 = await p2.evaluate(() => window.hemoloopReport.openMs);
     const openMs = Math.min(r.ready ? r.ready.openMs : Infinity, open2);
-    check(openMs < openLimitMs, 'whole-body: the report opens (every figure drawn) in under ' + openLimitMs + ' ms',
-          Math.round(openMs) + ' ms (best of 2 loads: ' + Math.round(r.ready ? r.ready.openMs : NaN) + ', ' + Math.round(open2) + ')');
+    const openText = Math.round(openMs) + ' ms (best of 2 loads: ' + Math.round(r.ready ? r.ready.openMs : NaN) + ', ' + Math.round(open2) + ')';
+    if (openLimitMs !== null)
+      check(openMs < openLimitMs, 'whole-body: the report opens (every figure drawn) in under ' + openLimitMs + ' ms', openText);
+    else
+      console.log('info   whole-body: the report opens (every figure drawn) in ' + openText + '; the budget is checked by make bench');
     check(r.errors.length === 0, 'whole-body: no console errors', r.errors.join('\n'));
     check(r.network.length === 0, 'whole-body: no network requests', r.network.join(', '));
     await p2.close();

@@ -8,7 +8,7 @@
 namespace hemoloop::analysis {
 
 namespace {
-constexpr double kMmHg = 133.322;
+constexpr double kMmHg = physics::kPaPerMmHg;
 const char* kSites[3] = {"inlet", "midpoint", "outlet"};
 
 double mean(const std::vector<double>& y) {

@@ -9,10 +9,12 @@
 #include <string>
 #include <vector>
 
+#include "physics/Units.hpp"
+
 namespace hemoloop::analysis {
 
 struct StateLimits {
-  double pMinPa = -50 * 133.322, pMaxPa = 400 * 133.322;
+  double pMinPa = -50 * physics::kPaPerMmHg, pMaxPa = 400 * physics::kPaPerMmHg;
   double areaRatioMax = 10.0, areaRatioMin = 0.01;
   /// |mean Q_in − mean Q_out| over max(|mean Q_in|, |mean Q_out|, floor): more is a finding.
   double massImbalance = 0.01;

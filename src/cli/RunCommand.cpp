@@ -25,6 +25,7 @@
 #include "io/ProbeCsvWriter.hpp"
 #include "model/ModelLoader.hpp"
 #include "analysis/PlausibleState.hpp"
+#include "physics/Units.hpp"
 
 namespace hemoloop::cli {
 
@@ -458,7 +459,8 @@ int runCommand(const RunOptions& optIn) {
         const auto& st = stats.stats[i];
         if (st.n == 0 || (st.minP >= lim.pMinPa && st.maxP <= lim.pMaxPa)) continue;
         const std::string msg = fmt::format("probe '{}': P from {:.0f} to {:.0f} mmHg, outside {:g} to {:g} mmHg", names[i],
-                                            st.minP / 133.322, st.maxP / 133.322, lim.pMinPa / 133.322, lim.pMaxPa / 133.322);
+                                            st.minP / physics::kPaPerMmHg, st.maxP / physics::kPaPerMmHg,
+                                            lim.pMinPa / physics::kPaPerMmHg, lim.pMaxPa / physics::kPaPerMmHg);
         runWarnings.push_back({{"probe", names[i]}, {"message", msg}});
         if (!opt.quiet) std::cerr << "  warning: " << msg << "\n";
       }

@@ -4,13 +4,14 @@
 #include <cmath>
 
 #include "analysis/PulseWave.hpp"
+#include "physics/Units.hpp"
 
 namespace hemoloop::cli {
 
 using nlohmann::json;
 
 namespace {
-constexpr double kMmHg = 133.322, kMl = 1e-6;
+constexpr double kMmHg = physics::kPaPerMmHg, kMl = physics::kM3PerMl;
 double maxOf(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
 double minOf(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
 }  // namespace

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "io/ProbeCsvWriter.hpp"  // OutputError
+#include "physics/Units.hpp"
 
 namespace hemoloop::io {
 
@@ -20,7 +21,7 @@ using nlohmann::json;
 
 namespace {
 
-constexpr double kMmHg = 133.322, kMl = 1e-6;
+constexpr double kMmHg = physics::kPaPerMmHg, kMl = physics::kM3PerMl;
 
 // The vessels of the paper's figures, as numbered in the whole-body model (Liu & Suito).
 const std::vector<std::string> kAortaVessels = {"1", "2", "4", "8", "35", "37", "101", "103", "38", "39"};  // Fig. 7

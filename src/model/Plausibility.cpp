@@ -8,12 +8,14 @@
 
 #include <fmt/format.h>
 
+#include "physics/Units.hpp"
+
 namespace hemoloop::model {
 
 namespace {
 
-constexpr double kMmHg = 133.322;  // Pa
-constexpr double kMl = 1e-6;       // m³
+constexpr double kMmHg = physics::kPaPerMmHg;
+constexpr double kMl = physics::kM3PerMl;
 constexpr double kAbsurdFactor = 1e6;
 
 

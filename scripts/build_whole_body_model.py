@@ -238,7 +238,10 @@ CLINICAL_SITES = {
     "hepatic_vein": {"vessel": "77", "site": "midpoint"},
 }
 
-RUN = {"period_s": None, "cycles": 40, "tolerance": 0.05, "output_interval_s": 0.0005}
+# results.h5 and J sample every 0.5 ms (every coupling step); the CSVs every 1 ms (1 kHz, the
+# sampling of a catheter-tip pressure recording), so that the folder stays small (issue 20: the
+# CSVs at every 0.5 ms of 321 probes were 56 of its 74 MB, every value also in results.h5).
+RUN = {"period_s": None, "cycles": 40, "tolerance": 0.05, "output_interval_s": 0.0005, "csv_interval_s": 0.001}
 # Local time stepping: each vessel its own stable step, coupled every coupling_dt_s. Twice fewer
 # node updates than the global step (the network's smallest, set by one vessel); the periodic
 # state is that of the global step within 0.1 % in every vessel's mean P and Q (measured, and
@@ -473,9 +476,31 @@ def build_heart(H, topo, r_pcp_evidence):
                                                  "coupling": H.get("coupling", {})}}
 
 
+# probes.csv's sites: where a clinician or a modelling paper reads a waveform (the clinical
+# sites above, the aorta along its length, the head and the limbs' arteries, the viscera, the
+# portal system, the central and limb veins), named "<vessel>_<in|mid|out>" as before. Every
+# vessel's inlet, midpoint and outlet stays in results.h5 (vessels/P|Q|A; Python:
+# Result.vessel(id)), and a model or a scenario may declare more probes.
+PROBE_SITES = [
+    ("1", "in"), ("1", "out"), ("2", "mid"), ("4", "mid"), ("8", "mid"), ("35", "mid"), ("101", "mid"),
+    ("103", "mid"), ("37", "out"),                                               # aorta, root to bifurcation
+    ("6", "mid"), ("5", "mid"), ("12", "mid"), ("24", "mid"), ("22", "mid"),     # carotids, cerebral
+    ("15", "out"), ("40", "mid"), ("40", "out"),                                 # brachial, radial (wrist)
+    ("49", "in"), ("49", "mid"), ("50", "out"), ("51", "out"),                   # femoral (groin), ankle
+    ("34", "mid"), ("36", "mid"), ("56", "mid"), ("58", "mid"), ("102", "mid"),  # celiac, mesenteric, splenic, hepatic, renal
+    ("59", "mid"), ("60", "mid"), ("63", "mid"),                                 # portal veins
+    ("77", "mid"), ("90", "mid"), ("98", "mid"), ("99", "mid"), ("107", "mid"),  # hepatic vein, jugular, venae cavae
+    ("70", "mid"), ("78", "mid"), ("86", "mid"),                                 # femoral, radial, subclavian veins
+]
+
+
 def build_probes(vessels):
-    return [{"name": f"{v['id']}_{tag}", "vessel": v["id"], "x_rel": x}
-            for v in vessels for tag, x in (("in", 0.0), ("mid", 0.5), ("out", 1.0))]
+    ids = {v["id"] for v in vessels}
+    missing = [v for v, _ in PROBE_SITES if v not in ids]
+    if missing:
+        fail(f"probes: no vessel {missing}")
+    x = {"in": 0.0, "mid": 0.5, "out": 1.0}
+    return [{"name": f"{v}_{tag}", "vessel": v, "x_rel": x[tag]} for v, tag in PROBE_SITES]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -745,8 +770,8 @@ def validate_network(model):
             fail(f"pulmonary link {lk['from']}->{lk['to']}: unknown compartment")
     if sum(1 for lk in heart["pulmonary"]["links"] if lk["to"] == "la") != 1:
         fail("pulmonary: exactly one link must empty into 'la'")
-    if len(model["probes"]) != 3 * len(vessels) or len({p["name"] for p in model["probes"]}) != len(model["probes"]):
-        fail("probes: expected 3 uniquely named probes per vessel")
+    if len({p["name"] for p in model["probes"]}) != len(model["probes"]):
+        fail("probes: names must be unique")
     k = model["run"]["output_interval_s"] / model["numerics"]["coupling_dt_s"]
     if abs(k - round(k)) > 1e-9 or round(k) < 1:
         fail("run.output_interval_s must be a whole multiple of numerics.coupling_dt_s")

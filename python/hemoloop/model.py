@@ -69,8 +69,9 @@ class Model:
         return self._add([op])
 
     def add(self, array, element):
-        """Appends ``element`` (a dict as the model file writes it, with a text "id") to ``array``,
-        as a scenario's ``"add"`` does: "stenoses", "solutes" or "metabolism" (README "Changing the body"). A
+        """Appends ``element`` (a dict as the model file writes it, with a text "id"; a probe with
+        its "name") to ``array``, as a scenario's ``"add"`` does: "stenoses", "solutes",
+        "metabolism" or "probes" (README "Changing the body"). A
         number may be a text with its unit ("1 cm"); whether the element is valid (its vessel,
         position, area_reduction, id) is judged by :meth:`validate` and :func:`hemoloop.run`, as
         for the file's own elements. Returns self."""

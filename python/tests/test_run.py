@@ -78,6 +78,33 @@ def test_whole_body_beds_and_heart():
     assert set(r.beds["bed"]) == {b["id"] for b in read_json(BODY)["beds"]}
     assert "P_lv_Pa" in r.heart.columns
     assert r.summary["cardiac_output_l_min"] > 0
+    # The CSVs sample every csv_interval_s (the built-in body: 1 ms), results.h5 every
+    # output_interval_s (0.5 ms): the CSVs are results.h5's every second sample, the same doubles
+    # (an inlet or midpoint probe is the h5 site itself; an outlet probe is interpolated at x = L,
+    # the outlet node, to round-off).
+    body = read_json(BODY)
+    every = round(body["run"]["csv_interval_s"] / body["run"]["output_interval_s"])
+    assert every == 2 and r.summary["csv_interval_s"] == pytest.approx(body["run"]["csv_interval_s"], rel=1e-12)
+    ids = [v["id"] for v in body["vessels"]]
+    # Read back exactly (pandas' default parser may miss the last bit of a shortest-form double).
+    exact = {n: pd.read_csv(os.path.join(r.out, n), float_precision="round_trip")
+             for n in ("beds.csv", "heart.csv", "probes.csv")}
+    with h5py.File(os.path.join(r.out, "results.h5")) as f:
+        t = f["time_s"][:]
+        beds = [b.decode() for b in f["beds/id"][:]]
+        for b in (0, len(beds) - 1):
+            rows = exact["beds.csv"][exact["beds.csv"]["bed"] == beds[b]]
+            np.testing.assert_allclose(rows["t_s"].to_numpy(), t[::every], rtol=0, atol=1e-9)
+            np.testing.assert_array_equal(rows["P_cp_Pa"].to_numpy(), f["beds/P"][b, 1, ::every])
+        np.testing.assert_array_equal(exact["heart.csv"]["P_lv_Pa"].to_numpy(), f["heart/P"][3, ::every])
+        site = {"in": 0, "mid": 1, "out": 2}
+        for probe in body["probes"]:
+            v, tag = probe["name"].rsplit("_", 1)
+            p = exact["probes.csv"]
+            got = p[p["probe"] == probe["name"]]["P_Pa"].to_numpy()
+            want = f["vessels/P"][ids.index(v), site[tag], ::every]
+            assert got.shape == want.shape, probe["name"]
+            np.testing.assert_allclose(got, want, rtol=1e-12, atol=0, err_msg=probe["name"])
 
 
 def test_solutes_added_from_python_arrive_as_a_table():

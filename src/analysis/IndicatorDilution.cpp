@@ -89,6 +89,8 @@ FirstPass firstPass(const std::vector<double>& t, const std::vector<double>& cIn
   p.area = p.K * std::pow(p.beta, p.alpha + 1.0) * std::tgamma(p.alpha + 1.0);
   p.meanTransit = p.t0 + (p.alpha + 1.0) * p.beta - o.injectionTime;
   p.fitResidual = std::sqrt(f.sse / double(iz - first + 1)) / p.peak;
+  p.fitPeakTime = p.t0 + p.alpha * p.beta;
+  p.fitPeak = p.K * std::pow(p.alpha * p.beta, p.alpha) * std::exp(-p.alpha);
   return p;
 }
 

@@ -10,7 +10,11 @@
 // searched. From the fit (Stewart–Hamilton and Meier–Zierler, Zierler 2000, Ann Biomed Eng 28:836):
 //
 //   area ∫c dt = K β^(α+1) Γ(α+1),   mean transit time from the injection = t₀ + (α+1) β − t_inj,
-//   flow = dose / area
+//   flow = dose / area,   the fitted peak at t₀ + αβ, K (αβ)^α e^(−α)
+//
+// The fitted peak is the first pass's maximum with the pulsation averaged out: where a curve
+// rises and falls with every beat (the aortic root), the largest sample jumps from one beat to
+// the next under a small change, the fit does not.
 //
 // The appearance time is the first sample above `appearanceFraction` of the peak over the baseline.
 
@@ -34,6 +38,7 @@ struct FirstPass {
   double area = 0;                            ///< ∫(c − baseline) dt of the first pass
   double meanTransit = 0;                     ///< [s] from the injection
   double fitResidual = 0;                     ///< RMS of (fit − c) over the fitted points, relative to the peak
+  double fitPeakTime = 0, fitPeak = 0;        ///< [s] and value over the baseline of the gamma variate's mode
 };
 
 /// The first pass of the curve (t increasing; c over the baseline). Throws std::invalid_argument

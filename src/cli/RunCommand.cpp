@@ -56,16 +56,26 @@ struct Stats {
   }
 };
 
+/// Every sample into the statistics, every `every`-th (from the first) into probes.csv.
 class StatsSink final : public coupling::ProbeSink {
  public:
-  StatsSink(coupling::ProbeSink& next, std::size_t n) : next_(next), stats(n) {}
+  StatsSink(coupling::ProbeSink& next, std::size_t n, std::size_t every)
+      : next_(next), stats(n), every_(std::max<std::size_t>(every, 1)) {}
   void sample(double t, const std::vector<coupling::ProbeValue>& v) override {
-    next_.sample(t, v);
+    if (count_++ % every_ == 0) next_.sample(t, v);
     for (std::size_t i = 0; i < v.size(); ++i) stats[i].add(v[i]);
   }
   coupling::ProbeSink& next_;
   std::vector<Stats> stats;
+
+ private:
+  std::size_t every_, count_ = 0;
 };
+
+/// The CSVs' stride over the recorded samples (run.csv_interval_s / run.output_interval_s).
+std::size_t csvEvery(const model::Model& m) {
+  return m.run.csvInterval > 0 ? std::size_t(std::llround(m.run.csvInterval / m.run.outputInterval)) : 1;
+}
 
 /// Node updates per simulated second at the initial state: every vessel at its own stable step
 /// (local time stepping) or all at the network's smallest (global).
@@ -514,7 +524,7 @@ int runCommand(const RunOptions& optIn, const RunHooks& hooks) {
   try {
     folder->setStatus("running", {{"command", "run"}, {"model_file", fs::absolute(file).string()}});
     io::ProbeCsvWriter csv(dir, "probes.csv", names);
-    StatsSink stats(csv, names.size());
+    StatsSink stats(csv, names.size(), csvEvery(m));
     std::unique_ptr<TransportRun> transport;
     if (!m.solutes.empty()) {
       try {
@@ -618,8 +628,8 @@ int runCommand(const RunOptions& optIn, const RunHooks& hooks) {
           for (const auto& c : m.heart->compartments) meta.pulmonaryIds.push_back(c.id);
         meta.J = pr.J;
         io::writeResultsHdf5(dir, "results.h5", pr.last, meta, transport ? &transport->results() : nullptr);
-        if (!m.beds.empty()) io::writeBedsCsv(dir, "beds.csv", pr.last, meta.bedIds);
-        if (pr.last.hasHeart) io::writeHeartCsv(dir, "heart.csv", pr.last, meta.pulmonaryIds);
+        if (!m.beds.empty()) io::writeBedsCsv(dir, "beds.csv", pr.last, meta.bedIds, csvEvery(m));
+        if (pr.last.hasHeart) io::writeHeartCsv(dir, "heart.csv", pr.last, meta.pulmonaryIds, csvEvery(m));
       }
     } else {
       try {
@@ -638,6 +648,7 @@ int runCommand(const RunOptions& optIn, const RunHooks& hooks) {
       summary["probes_csv_holds"] = end == End::Completed ? "whole run" : "the run up to where it ended";
     }
     csv.close();
+    summary["csv_interval_s"] = m.run.outputInterval * double(csvEvery(m));  // probes.csv, beds.csv, heart.csv
     if (transport) {
       transport->close();
       summary["transport"] = transport->summary(sim->network());

@@ -151,6 +151,22 @@ void TransportRun::close() {
   if (metabolism_) metabolism_->write(dir_);
 }
 
+namespace {
+/// ∫t r dt / ∫r dt of a piecewise-linear rate table: where a bolus of that shape is centred.
+double tableCentroid(const model::SoluteSpec::Source& src) {
+  const auto& t = src.tableTime;
+  const auto& r = src.tableRate;
+  double m0 = 0, m1 = 0;
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    const double h = t[i] - t[i - 1];
+    m0 += 0.5 * h * (r[i - 1] + r[i]);
+    // ∫ t r(t) over a linear piece: h/6 · (r0 (2 t0 + t1) + r1 (t0 + 2 t1)).
+    m1 += h / 6.0 * (r[i - 1] * (2 * t[i - 1] + t[i]) + r[i] * (t[i - 1] + 2 * t[i]));
+  }
+  return m0 > 0 ? m1 / m0 : t.front();
+}
+}  // namespace
+
 json TransportRun::summary(const coupling::Network& net) const {
   json out = {{"control_volumes", tr_->controlVolumes()},
               {"transport_steps", tr_->substeps()},
@@ -193,16 +209,22 @@ json TransportRun::summary(const coupling::Network& net) const {
       json site = {{kinds[int(src.site.kind)], src.site.id}};
       if (src.site.kind == model::SoluteSite::Kind::Vessel) site["position"] = src.site.position;
       if (src.site.kind == model::SoluteSite::Kind::Bed) site["compartment"] = comps[src.site.compartment];
-      json o = {{"site", site}, {"where", src.site.describe()}, {"rate", src.rate}, {"start_s", src.start}};
-      if (std::isfinite(src.duration)) o["duration_s"] = src.duration;
+      json o = {{"site", site}, {"where", src.site.describe()}};
+      if (src.tableTime.empty()) {
+        o.update({{"rate", src.rate}, {"start_s", src.start}});
+        if (std::isfinite(src.duration)) o["duration_s"] = src.duration;
+      } else {
+        o["rate_table"] = {{"t_s", src.tableTime}, {"values", src.tableRate}};
+      }
       sources.push_back(o);
     }
     j["sources"] = sources;
-    // First pass at each site, timed from the middle of the solute's first timed source.
+    // First pass at each site, timed from the middle of the solute's first timed source (a
+    // table's: its rate-weighted mean time).
     double tInj = 0, dose = 0;
     for (const auto& src : spec.sources)
-      if (std::isfinite(src.duration)) {
-        tInj = src.start + 0.5 * src.duration;
+      if (!src.tableTime.empty() || std::isfinite(src.duration)) {
+        tInj = src.tableTime.empty() ? src.start + 0.5 * src.duration : tableCentroid(src);
         dose = b.added * k;  // what the timed source delivered (on whole steps)
         break;
       }
@@ -220,7 +242,10 @@ json TransportRun::summary(const coupling::Network& net) const {
                             {"peak_c", fp.peak + o.baseline},
                             {"fitted", fp.fitted}};
         if (fp.fitted) {
-          sites[sites_[i]].update({{"mean_transit_s", fp.meanTransit}, {"first_pass_area", fp.area}});
+          sites[sites_[i]].update({{"mean_transit_s", fp.meanTransit},
+                                   {"first_pass_area", fp.area},
+                                   {"fit_peak_s", fp.fitPeakTime},
+                                   {"fit_peak_c", fp.fitPeak + o.baseline}});
           // Stewart–Hamilton: the flow that carried the whole dose past this site, dose / area
           // (the cardiac output where all of it passes: aortic root, pulmonary artery).
           if (dose > 0 && fp.area > 0 && spec.unit.find('/') != std::string::npos)

@@ -227,6 +227,24 @@ void CirculationTransport::applySolutes(const model::Model& m) {
       for (int v = 0; v < controlVolumes_; ++v) g_.setVolumetricSource(k, v, s.volumetricSource);
     for (const auto& src : s.sources) {
       const int node = siteNode(m, src.site);
+      if (!src.tableTime.empty()) {
+        // Piecewise linear, sampled at each step's start, zero outside the table's span.
+        std::vector<double> tt = src.tableTime, rr = src.tableRate;
+        for (double& x : rr) x *= s.volumeUnit;
+        g_.addReaction(node, [k, tt = std::move(tt), rr = std::move(rr)](double t, std::span<const double>, double,
+                                                                         std::span<double> out) {
+          if (t < tt.front() || t > tt.back()) return;
+          const auto hi = std::upper_bound(tt.begin(), tt.end(), t);
+          if (hi == tt.end()) {
+            out[std::size_t(k)] += rr.back();
+            return;
+          }
+          const std::size_t j = std::size_t(hi - tt.begin());
+          const double w = (t - tt[j - 1]) / (tt[j] - tt[j - 1]);
+          out[std::size_t(k)] += rr[j - 1] + w * (rr[j] - rr[j - 1]);
+        });
+        continue;
+      }
       const double rate = src.rate * s.volumeUnit;  // amount/s → concentration unit · m³ / s
       const double t0 = src.start, t1 = src.start + src.duration;
       if (src.start == 0 && std::isinf(src.duration)) {

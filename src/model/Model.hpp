@@ -161,7 +161,10 @@ struct RunSpec {
   std::optional<double> period;  ///< cardiac period τ [s], for periodic runs
   std::optional<int> cycles;     ///< maximum number of cycles of a periodic run
   double tolerance = 0.05;       ///< stop when J_k < tolerance (periodic runs)
-  double outputInterval = 5e-4;  ///< probe sampling [s]
+  double outputInterval = 5e-4;  ///< sampling of results.h5 and of J [s]
+  /// Sampling of the CSVs (probes.csv, beds.csv, heart.csv) [s]: a whole multiple of
+  /// outputInterval; 0: outputInterval. results.h5 keeps every outputInterval sample.
+  double csvInterval = 0;
   double transportDuration = 0;  ///< solutes: long-time transport after the periodic state [s] (0: none)
 };
 
@@ -191,6 +194,9 @@ struct SoluteSpec {
     SoluteSite site;
     double rate = 0;                                                       ///< [amount/s]
     double start = 0, duration = std::numeric_limits<double>::infinity();  ///< [s]
+    /// Or a rate table: piecewise linear through (tableTime[k], tableRate[k]) [s, amount/s],
+    /// zero outside the table's span (rate, start and duration unused).
+    std::vector<double> tableTime, tableRate;
   };
   struct Clearance {
     SoluteSite site;

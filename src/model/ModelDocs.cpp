@@ -260,11 +260,91 @@ const char* const kSkeleton = R"json(
         "duration_s": {
          "type": "number",
          "exclusiveMinimum": 0
+        },
+        "rate_table": {
+         "type": "object",
+         "description": "amount/s piecewise linear through (t_s, values), zero outside the table's span; instead of rate, start_s and duration_s",
+         "properties": {
+          "t_s": {
+           "type": "array",
+           "items": {
+            "type": "number",
+            "minimum": 0
+           },
+           "minItems": 2
+          },
+          "values": {
+           "type": "array",
+           "items": {
+            "type": "number",
+            "minimum": 0
+           },
+           "minItems": 2
+          }
+         },
+         "required": [
+          "t_s",
+          "values"
+         ],
+         "additionalProperties": false
         }
        },
        "required": [
-        "site",
-        "rate"
+        "site"
+       ],
+       "oneOf": [
+        {
+         "properties": {
+          "rate": true
+         },
+         "required": [
+          "rate"
+         ],
+         "not": {
+          "properties": {
+           "rate_table": true
+          },
+          "required": [
+           "rate_table"
+          ]
+         }
+        },
+        {
+         "properties": {
+          "rate_table": true
+         },
+         "required": [
+          "rate_table"
+         ],
+         "not": {
+          "anyOf": [
+           {
+            "properties": {
+             "rate": true
+            },
+            "required": [
+             "rate"
+            ]
+           },
+           {
+            "properties": {
+             "start_s": true
+            },
+            "required": [
+             "start_s"
+            ]
+           },
+           {
+            "properties": {
+             "duration_s": true
+            },
+            "required": [
+             "duration_s"
+            ]
+           }
+          ]
+         }
+        }
        ],
        "patternProperties": {
         "^_": {}

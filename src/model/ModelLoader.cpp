@@ -1101,6 +1101,13 @@ void checkRunSettingsInto(const Model& m, Diagnostics& d) {
     d.error("/run/output_interval_s", fmt::format("output_interval_s = {:g} s must be a whole multiple of "
                                                   "numerics.coupling_dt_s = {:g} s",
                                                   m.run.outputInterval, dtc));
+  if (m.run.csvInterval > 0) {
+    const double c = m.run.csvInterval / m.run.outputInterval;
+    if (std::abs(c - std::round(c)) > 1e-9 * c || std::round(c) < 1)
+      d.error("/run/csv_interval_s", fmt::format("csv_interval_s = {:g} s must be a whole multiple of "
+                                                 "run.output_interval_s = {:g} s",
+                                                 m.run.csvInterval, m.run.outputInterval));
+  }
   if (m.numerics.timeStep) {
     const double n = dtc / *m.numerics.timeStep;
     if (std::abs(n - std::round(n)) > 1e-9 * n || std::round(n) < 1)
@@ -1328,6 +1335,7 @@ Model loadModel(const json& doc, const std::string& file, std::map<std::string, 
     if (const auto& c = x.number("cycles")) m.run.cycles = int(*c);
     m.run.tolerance = x.numberOr("tolerance");
     m.run.outputInterval = x.numberOr("output_interval_s");
+    if (const auto& c = x.number("csv_interval_s")) m.run.csvInterval = *c;
     m.run.transportDuration = x.numberOr("transport_duration_s");
   }
   if (const json* vs = root.array("vessels", true)) {

@@ -22,6 +22,9 @@ using nlohmann::json;
 
 namespace {
 
+/// What names an added element: a probe its "name" (its column in probes.csv), the others "id".
+const char* addedKey(const std::string& array) { return array == "probes" ? "name" : "id"; }
+
 std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t");
   if (b == std::string::npos) return "";
@@ -360,7 +363,7 @@ AppliedOverride addElement(json& doc, const std::string& file, const OverrideOp&
   array.back() = element;
   for (const auto& [k, v] : units)
     if (k.rfind(pointer + "/", 0) == 0) keyUnits[k] = v;
-  const std::string id = labelKey(element, "id");
+  const std::string id = labelKey(element, addedKey(op.path));
   return {op.origin, checked.text, op.path + "/" + id, pointer, json(), element, ""};
 }
 
@@ -525,7 +528,8 @@ const std::vector<std::pair<std::string, std::string>>& addableArrays() {
   static const std::vector<std::pair<std::string, std::string>> arrays = {
       {"stenoses", "a narrowing of a vessel, which the loader splits there (docs/model-format.md, \"Stenoses\")"},
       {"solutes", "a substance the blood carries, with its sources and sinks (docs/model-format.md, \"Solutes\")"},
-      {"metabolism", "the glucose–insulin model on the beds (docs/model-format.md, \"Metabolism\")"}};
+      {"metabolism", "the glucose–insulin model on the beds (docs/model-format.md, \"Metabolism\")"},
+      {"probes", "a site probes.csv samples (docs/model-format.md, \"Probes\"), named by its \"name\""}};
   return arrays;
 }
 
@@ -541,12 +545,13 @@ OverrideOp addOperation(const std::string& array, const json& element, const std
   if (!element.is_object())
     throw OverrideSyntaxError(fmt::format(
         "an element added to '{}' is a JSON object as the model file writes it, not {}", array, element.dump()));
-  const auto id = element.find("id");
+  const char* key = addedKey(array);
+  const auto id = element.find(key);
   if (id == element.end() || !id->is_string() || trim(id->get<std::string>()).empty())
     throw OverrideSyntaxError(
-        fmt::format("an element added to '{}' needs a text \"id\" (overrides and messages name it "
+        fmt::format("an element added to '{}' needs a text \"{}\" (overrides and messages name it "
                     "by it), got {}",
-                    array, element.dump()));
+                    array, key, element.dump()));
   OverrideOp op;
   op.kind = OverrideOp::Kind::Add;
   op.path = array;

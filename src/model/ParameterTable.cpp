@@ -233,7 +233,11 @@ std::vector<ElementKind> makeTables() {
                 number("tolerance", U::None, kOpt, kPos, 0.05, "", nullptr,
                        "A periodic run stops when the cycle-to-cycle change J_k is below it"),
                 number("output_interval_s", U::Seconds, kOpt, kPos, 5e-4, "", nullptr,
-                       "Probe sampling interval; a whole multiple of numerics.coupling_dt_s"),
+                       "Sampling interval of results.h5 and of J (and of the CSVs unless csv_interval_s is "
+                       "given); a whole multiple of numerics.coupling_dt_s"),
+                number("csv_interval_s", U::Seconds, kOpt, kPos, kNoDefault, "output_interval_s", nullptr,
+                       "Sampling interval of probes.csv, beds.csv and heart.csv; a whole multiple of "
+                       "output_interval_s (results.h5 keeps every output_interval_s sample)"),
                 number("transport_duration_s", U::Seconds, kOpt, kNonNeg, 0.0, "", nullptr,
                        "Solutes: seconds of long-time transport on the periodic flow after the periodic state "
                        "(docs/transport.md); the default of --transport-duration, which wins")}});

@@ -63,6 +63,61 @@ struct Reader {
     return x;
   }
 
+  /// {"t_s": [...], "values": [...]}: at least two points, times ≥ 0 and increasing, rates
+  /// ≥ 0, all finite. Fills the source's table and returns true, or reports every problem.
+  bool rateTable(const json& o, const std::string& path, const std::string& rateUnit, SoluteSpec::Source& src) {
+    const std::string form = fmt::format(
+        "a rate table is {{\"t_s\": [t0, t1, ...], \"values\": [r0, r1, ...]}} (s and {}, piecewise linear, "
+        "zero outside [t0, t_last])",
+        rateUnit);
+    if (!o.is_object()) {
+      error(path, form + fmt::format(", got {}", o.dump()));
+      return false;
+    }
+    unknownKeys(o, path, {"t_s", "values"});
+    auto numbers = [&](const char* key, std::vector<double>& out) {
+      auto it = o.find(key);
+      if (it == o.end() || !it->is_array()) {
+        error(path + "/" + key, fmt::format("missing or not an array: '{}' ({})", key, form));
+        return false;
+      }
+      bool ok = true;
+      for (std::size_t i = 0; i < it->size(); ++i) {
+        const json& x = (*it)[i];
+        const std::string pi = fmt::format("{}/{}/{}", path, key, i);
+        if (!x.is_number()) {
+          error(pi, fmt::format("must be a number, got {}", x.dump()));
+          ok = false;
+          continue;
+        }
+        const double v = x.get<double>();
+        if (!std::isfinite(v) || v < 0) {
+          error(pi, fmt::format("{:g} {} is outside the accepted range [0, ∞)", v,
+                                std::string(key) == "t_s" ? "s" : rateUnit));
+          ok = false;
+        }
+        out.push_back(v);
+      }
+      return ok;
+    };
+    std::vector<double> t, v;
+    bool ok = numbers("t_s", t);
+    ok = numbers("values", v) && ok;
+    if (!ok) return false;
+    if (t.size() != v.size() || t.size() < 2) {
+      error(path, fmt::format("'t_s' and 'values' must have the same length >= 2 (got {} and {})", t.size(), v.size()));
+      return false;
+    }
+    for (std::size_t i = 1; i < t.size(); ++i)
+      if (!(t[i] > t[i - 1])) {
+        error(fmt::format("{}/t_s/{}", path, i),
+              fmt::format("times must increase: {:g} s after {:g} s", t[i], t[i - 1]));
+        return false;
+      }
+    src.tableTime = std::move(t), src.tableRate = std::move(v);
+    return true;
+  }
+
   std::optional<SoluteSite> site(const json& o, const std::string& path) {
     if (!o.is_object()) {
       error(path,
@@ -243,8 +298,19 @@ std::vector<SoluteSpec> readSolutes(const json& j, const Model& m, std::vector<M
       }
     };
     list("sources", [&](const json& e, const std::string& p, const SoluteSite& st) {
-      r.unknownKeys(e, p, {"site", "rate", "start_s", "duration_s"});
-      SoluteSpec::Source src{st};
+      r.unknownKeys(e, p, {"site", "rate", "start_s", "duration_s", "rate_table"});
+      SoluteSpec::Source src;
+      src.site = st;
+      if (e.contains("rate_table")) {
+        for (const char* k : {"rate", "start_s", "duration_s"})
+          if (e.contains(k))
+            r.error(fmt::format("{}/{}", p, k),
+                    fmt::format("a source gives either 'rate' (with 'start_s', 'duration_s') or 'rate_table', "
+                                "not both ('{}' and 'rate_table')",
+                                k));
+        if (r.rateTable(e["rate_table"], p + "/rate_table", ru, src)) s.sources.push_back(src);
+        return;
+      }
       auto rate = r.number(e, "rate", p, true, 0.0, INFINITY, ru.c_str());
       src.start = r.number(e, "start_s", p, false, 0.0, INFINITY, "s").value_or(0.0);
       if (e.contains("duration_s")) {

@@ -76,3 +76,42 @@ TEST(IndicatorDilution, BadCurvesAreRefused) {
   EXPECT_EQ(p.peak, 5.0);
   EXPECT_EQ(p.appearance, 3.0);  // the first sample above 2 % of the peak (0.1)
 }
+
+// The fitted peak is the gamma variate's mode, t₀ + αβ, of value K (αβ)^α e^(−α).
+TEST(IndicatorDilution, TheFittedPeakIsTheGammaVariatesMode) {
+  const double K = 2.0, t0 = 2.0, alpha = 3.0, beta = 1.5;
+  std::vector<double> t, c;
+  for (int i = 0; i <= 600; ++i) t.push_back(0.05 * i), c.push_back(gammaVariate(t.back(), K, t0, alpha, beta));
+  const auto p = firstPass(t, c);
+  ASSERT_TRUE(p.fitted);
+  const double mode = t0 + alpha * beta;
+  EXPECT_NEAR(p.fitPeakTime, mode, 1e-4);
+  EXPECT_NEAR(p.fitPeak, gammaVariate(mode, K, t0, alpha, beta), 1e-5 * gammaVariate(mode, K, t0, alpha, beta));
+}
+
+// A first pass that pulsates with every beat (the aortic root: c × (1 + 0.3 sin(2π t / 1 s + φ))):
+// over ten phases φ of the beat the largest sample lands on different beats, its time spreading
+// over more than half a second, while the fitted peak's time stays within 2 % of the underlying
+// gamma variate's mode and its value within 1 % from one phase to another: a criterion that two
+// runs can be compared by (issue 15: peak times within 2 %). The value itself is not the mode's:
+// the fit's c² weights lean towards the pulsation's crests (here +6 %), the same in both runs.
+TEST(IndicatorDilution, TheFittedPeakAveragesThePulsationOut) {
+  const double K = 2.0, t0 = 2.0, alpha = 3.0, beta = 1.5, mode = t0 + alpha * beta;
+  const double pi = std::acos(-1.0);
+  double rawMin = 1e9, rawMax = -1e9, fitMin = 1e9, fitMax = -1e9;
+  for (int k = 0; k < 10; ++k) {
+    const double phi = 2 * pi * k / 10.0;
+    std::vector<double> t, c;
+    for (int i = 0; i <= 3000; ++i) {
+      t.push_back(0.01 * i);
+      c.push_back(gammaVariate(t.back(), K, t0, alpha, beta) * (1 + 0.3 * std::sin(2 * pi * t.back() + phi)));
+    }
+    const auto p = firstPass(t, c);
+    ASSERT_TRUE(p.fitted) << "phase " << k;
+    EXPECT_NEAR(p.fitPeakTime, mode, 0.02 * mode) << "phase " << k;
+    rawMin = std::min(rawMin, p.peakTime), rawMax = std::max(rawMax, p.peakTime);
+    fitMin = std::min(fitMin, p.fitPeak), fitMax = std::max(fitMax, p.fitPeak);
+  }
+  EXPECT_GT(rawMax - rawMin, 0.5);
+  EXPECT_LT(fitMax - fitMin, 0.01 * fitMin);
+}

@@ -122,6 +122,28 @@ TEST(SolutesCli, BadSolutesAreRefusedNamingThePath) {
                      {"clearances",
                       json::array({{{"site", {{"bed", "M1"}}}, {"extraction_fraction", 0.5}, {"k_per_s", 0.1}}})}}}),
        "exactly one of 'k_per_s'"},
+      // Rate tables: times that do not increase, a negative rate, lengths that differ, and both forms.
+      {json::array({{{"id", "x"},
+                     {"unit", "mg/L"},
+                     {"sources", json::array({{{"site", {{"chamber", "rv"}}},
+                                               {"rate_table", {{"t_s", {1.0, 3.0, 2.0}}, {"values", {0, 1, 0}}}}}})}}}),
+       "/solutes/0/sources/0/rate_table/t_s/2"},
+      {json::array({{{"id", "x"},
+                     {"unit", "mg/L"},
+                     {"sources", json::array({{{"site", {{"chamber", "rv"}}},
+                                               {"rate_table", {{"t_s", {1.0, 2.0}}, {"values", {0, -1}}}}}})}}}),
+       "/solutes/0/sources/0/rate_table/values/1"},
+      {json::array({{{"id", "x"},
+                     {"unit", "mg/L"},
+                     {"sources", json::array({{{"site", {{"chamber", "rv"}}},
+                                               {"rate_table", {{"t_s", {1.0, 2.0, 3.0}}, {"values", {0, 1}}}}}})}}}),
+       "same length"},
+      {json::array({{{"id", "x"},
+                     {"unit", "mg/L"},
+                     {"sources", json::array({{{"site", {{"chamber", "rv"}}},
+                                               {"rate", 1.0},
+                                               {"rate_table", {{"t_s", {1.0, 2.0}}, {"values", {0, 1}}}}}})}}}),
+       "either 'rate'"},
   };
   const std::string dir = scratchDir("solutes/bad");
   for (std::size_t i = 0; i < cases.size(); ++i) {
@@ -140,33 +162,54 @@ TEST(SolutesCli, BadSolutesAreRefusedNamingThePath) {
 }
 
 TEST(SolutesCli, LongTimeReplayAgreesWithTheCoupledRun) {
-  // The indicator scenario twice on the 1 cm grid: coupled for all 40 cycles (the reference), and
-  // coupled for 6 cycles (J < 0.05 there) then replayed for 34 s on the last cycle's flow. The
-  // first pass at the aortic root and at the femoral artery: peak value and times within 2 %
-  // (the criterion); the amount conserved.
-  const std::string scenario = "--scenario '" + sourceDir() + "/models/scenarios/indicator_dilution.json'";
+  // The criterion: bolus arrival curves of the long-time replay within 2 % (peak value
+  // and times) of the coupled run over the first 60 s. The indicator scenario on the 1 cm grid,
+  // the injection moved to t = 20 s so that it meets a periodic flow (after 20 cycles the cycle
+  // changes by J ~ 1e-3; after 6, J < 0.05 only, and that cycle's difference from the periodic
+  // state shows at the jugular vein as a 10 % later peak): coupled for 60 cycles (the reference),
+  // and coupled for 20 then replayed for 40 s on the 20th cycle's flow. At the scenario's five
+  // sampling sites (pulmonary artery, aortic root, radial and femoral arteries, internal jugular
+  // vein): appearance time, the first pass's peak value and peak time, all from the middle of the
+  // injection. The peak time is the fitted first pass's (the gamma variate's mode): at the aortic
+  // root the curve pulsates with every beat and the largest sample lands on one beat or the next
+  // (here 38.22 s coupled, 38.90 s replayed, while the fitted peaks are 0.2 % apart;
+  // analysis/IndicatorDilution.hpp, and tests/analysis: the fit averages a pulsation out to 2 %).
+  json scenario = json::parse(std::ifstream(sourceDir() + "/models/scenarios/indicator_dilution.json"));
+  scenario["add"]["solutes"][0]["sources"][0]["start_s"] = 20.0;
+  for (auto& op : scenario["operations"])
+    if (op["set"] == "run/cycles") op["value"] = 60;
+  const std::string sf = scratchDir("solutes/replay-scenario") + "/scenario.json";
+  writeFile(sf, scenario.dump());
   const std::string dc = scratchDir("solutes/replay-coupled"), dr = scratchDir("solutes/replay-long");
-  auto rc = runHemoloop("run " + scenario + " --out '" + dc + "' --dx 0.01 -q");
+  auto rc = runHemoloop("run --scenario '" + sf + "' --out '" + dc + "' --dx 0.01 -q");
   ASSERT_EQ(rc.exitCode, 0) << rc.output;
-  auto rr = runHemoloop("run " + scenario + " --out '" + dr + "' --dx 0.01 -q --cycles 6 --transport-duration 34");
+  auto rr =
+      runHemoloop("run --scenario '" + sf + "' --out '" + dr + "' --dx 0.01 -q --cycles 20 --transport-duration 40");
   ASSERT_EQ(rr.exitCode, 0) << rr.output;
   const json sc = summaryOf(dc)["transport"], sr = summaryOf(dr)["transport"];
   ASSERT_TRUE(sr.contains("long_time")) << sr.dump();
-  EXPECT_NEAR(sr["long_time"]["duration_s"].get<double>(), 34.0, 1e-9);
-  for (const char* site : {"aortic_root", "49_mid"}) {
+  EXPECT_NEAR(sr["long_time"]["duration_s"].get<double>(), 40.0, 1e-9);
+  const double inj = 20.5;  // the middle of the 1 s injection
+  for (const char* site : {"pas", "aortic_root", "40_mid", "49_mid", "90_mid"}) {
     const json& a = sc["solutes"]["indicator"]["sites"][site];
     const json& b = sr["solutes"]["indicator"]["sites"][site];
-    std::cout << site << ": coupled appearance " << a["appearance_s"] << " peak " << a["peak_s"] << " s, "
-              << a["peak_c"] << " mg/L; replay " << b["appearance_s"] << ", " << b["peak_s"] << " s, " << b["peak_c"]
-              << " mg/L\n";
-    const double inj = 6.5;  // times from the middle of the injection
-    EXPECT_NEAR(b["peak_c"].get<double>(), a["peak_c"].get<double>(), 0.02 * a["peak_c"].get<double>()) << site;
-    EXPECT_NEAR(b["peak_s"].get<double>() - inj, a["peak_s"].get<double>() - inj,
-                0.02 * (a["peak_s"].get<double>() - inj))
-        << site;
-    EXPECT_NEAR(b["appearance_s"].get<double>() - inj, a["appearance_s"].get<double>() - inj,
-                0.02 * (a["appearance_s"].get<double>() - inj))
-        << site;
+    // The jugular's curve has crossed the head's beds: it rises smoothly into the recirculation
+    // and never falls to 40 % of its peak within the 40 s, so no first pass is separated there;
+    // it does not pulsate, so its largest sample is its peak.
+    const bool fitted = a.value("fitted", false) && b.value("fitted", false);
+    EXPECT_TRUE(fitted || std::string(site) == "90_mid") << site << a.dump() << b.dump();
+    std::cout << site << ": coupled appearance " << a["appearance_s"] << " s, largest sample " << a["peak_s"] << " s, "
+              << a["peak_c"] << " mg/L, fitted peak " << a.value("fit_peak_s", NAN) << " s, "
+              << a.value("fit_peak_c", NAN) << " mg/L; replay " << b["appearance_s"] << ", " << b["peak_s"] << ", "
+              << b["peak_c"] << ", " << b.value("fit_peak_s", NAN) << ", " << b.value("fit_peak_c", NAN) << "\n";
+    const auto within = [&](const char* key, double offset) {
+      const double x = a[key].get<double>() - offset, y = b[key].get<double>() - offset;
+      EXPECT_NEAR(y, x, 0.02 * std::abs(x)) << site << " " << key;
+    };
+    within("appearance_s", inj);
+    within("peak_c", 0.0);
+    within(fitted ? "fit_peak_s" : "peak_s", inj);
+    if (fitted) within("fit_peak_c", 0.0);
   }
   const json& mb = sr["solutes"]["indicator"]["mass_balance"];
   EXPECT_LT(mb["relative_error"].get<double>(), 1e-12);
@@ -296,4 +339,33 @@ TEST(SolutesCli, MeanTransitTimesTheCardiacOutputIsTheCentralBloodVolume) {
   std::cout << "CO " << co << " ml/s x MTT " << mtt << " s = " << co * mtt << " ml; chambers and lungs " << V
             << " ml\n";
   EXPECT_NEAR(co * mtt, V, 0.05 * V);
+}
+
+TEST(SolutesCli, ARateTableDeliversItsIntegral) {
+  // A source given as a table (piecewise linear, zero outside its span): a ramp up, a plateau and
+  // a ramp down into the right ventricle, 0 → 6 mg/s over 0.5 s, 6 mg/s for 0.5 s, down to 0 over
+  // 0.5 s. It delivers the table's trapezoidal integral, 0.5·3 + 0.5·6 + 0.5·3 = 6 mg. The
+  // transport samples the rate at each coupling step's start (Δt 0.5 ms), a left Riemann sum of
+  // a piecewise-linear function that is zero at both ends: exact on every linear piece up to
+  // Δt²/2 times the slope change at each of the three kinks (≤ 3 · 12 mg/s² · (5e-4 s)² / 2 ≈
+  // 5e-6 mg), so 1e-5 relative bounds it. Summary: the table as given, the first pass timed
+  // from the table's centroid (symmetric: 1.5 s).
+  const std::string d = scratchDir("solutes/table");
+  const json solutes = json::array(
+      {{{"id", "dye"},
+        {"unit", "mg/L"},
+        {"sources",
+         json::array({{{"site", {{"chamber", "rv"}}},
+                       {"rate_table", {{"t_s", {0.75, 1.25, 1.75, 2.25}}, {"values", {0.0, 6.0, 6.0, 0.0}}}}}})}}});
+  const std::string model = writeModel(scratchDir("solutes/table-model"), wholeBodyWith(solutes));
+  const auto r = runHemoloop("run '" + model + "' --out '" + d + "' --dx 0.01 -q --cycles 3 --tol 1e-9");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const json tr = summaryOf(d)["transport"]["solutes"]["dye"];
+  EXPECT_NEAR(tr["mass_balance"]["added"].get<double>(), 6.0, 1e-5 * 6.0) << tr["mass_balance"].dump();
+  EXPECT_LT(tr["mass_balance"]["relative_error"].get<double>(), 1e-12);
+  ASSERT_EQ(tr["sources"].size(), 1u);
+  EXPECT_EQ(tr["sources"][0]["rate_table"]["values"], json({0.0, 6.0, 6.0, 0.0}));
+  EXPECT_FALSE(tr["sources"][0].contains("rate"));
+  // The right atrium upstream of the source sees nothing until the dye has been round the body.
+  EXPECT_LT(tr["sites"]["ra"].value("peak_c", 0.0), 1e-3 * tr["sites"]["pas"]["peak_c"].get<double>());
 }

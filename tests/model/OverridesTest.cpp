@@ -430,3 +430,28 @@ TEST(Overrides, ScenarioAddsComeBeforeItsOperations) {
   hemoloop::test::writeFile(empty, R"({"description": "x", "source": "none", "add": {}})");
   EXPECT_NE(refusal([&] { readScenario(empty); }).find("/add"), std::string::npos);
 }
+
+// --- add: a probe the built-in body does not declare ---------------------------------------
+// Every vessel's three sites are in results.h5; probes.csv holds the declared probes only, so a
+// user who wants another site there adds it, named by its "name". The expectation is the hand-
+// written entry's reading; a probe's vessel that does not exist is the loader's error, the add
+// named; an added probe needs a name.
+TEST(Overrides, AddedProbeIsTheHandWrittenOne) {
+  const json probe = {{"name", "20_mid"}, {"vessel", "20"}, {"x_rel", 0.5}};
+  json hand = body();
+  hand["probes"].push_back(probe);
+  const Model a = loadModel(hand, kBody);
+  std::vector<AppliedOverride> applied;
+  const Model b = loadModelWithOverrides(kBody, {addOperation("probes", probe)}, &applied);
+  ASSERT_EQ(b.probes.size(), a.probes.size());
+  EXPECT_EQ(b.probes.back().name, "20_mid");
+  EXPECT_EQ(b.probes.back().vessel, a.probes.back().vessel);
+  EXPECT_DOUBLE_EQ(b.probes.back().x, a.probes.back().x);
+  ASSERT_EQ(applied.size(), 1u);
+  EXPECT_EQ(applied[0].path, "probes/20_mid");
+  const auto bad = refusal([&] {
+    loadModelWithOverrides(kBody, {addOperation("probes", {{"name", "x"}, {"vessel", "999"}, {"x_rel", 0.5}})});
+  });
+  EXPECT_NE(bad.find("[changed by add probes/x]"), std::string::npos) << bad;
+  EXPECT_THROW(addOperation("probes", {{"vessel", "20"}, {"x_rel", 0.5}}), OverrideSyntaxError);
+}

@@ -65,6 +65,13 @@ const broken = {
     d.stenoses = [{ id: 's', vessel: d.vessels[0].id, length: 1, area_reduction: 1.5 }];
   },
   'stenosis without a length': (d) => { d.stenoses = [{ id: 's', vessel: d.vessels[0].id, area_reduction: 0.5 }]; },
+  'a solute source with both rate and rate_table': (d) => {
+    d.solutes = [{ id: 'x', unit: 'mg/L', sources: [{ site: { chamber: 'rv' }, rate: 1,
+      rate_table: { t_s: [0, 1], values: [0, 1] } }] }];
+  },
+  'a solute source with neither rate nor rate_table': (d) => {
+    d.solutes = [{ id: 'x', unit: 'mg/L', sources: [{ site: { chamber: 'rv' }, start_s: 1 }] }];
+  },
 };
 for (const [what, breakIt] of Object.entries(broken)) {
   const d = JSON.parse(JSON.stringify(base));
@@ -80,6 +87,15 @@ for (const [what, breakIt] of Object.entries(broken)) {
   d.stenoses = [{ id: 's', vessel: d.vessels[0].id, position: 0.5, length: 1, area_reduction: 0.75 }];
   if (validate(d)) ok('a declared stenosis accepted');
   else bad('a declared stenosis accepted', errorsText(validate.errors));
+}
+
+// 4. A solute source given as a rate table (docs/model-format.md, "Solutes") is accepted.
+{
+  const d = JSON.parse(JSON.stringify(base));
+  d.solutes = [{ id: 'x', unit: 'mg/L', sources: [{ site: { chamber: 'rv' },
+    rate_table: { t_s: [0, 0.5, 1.5], values: [0, 4, 0] } }] }];
+  if (validate(d)) ok('a solute source with a rate table accepted');
+  else bad('a solute source with a rate table accepted', errorsText(validate.errors));
 }
 
 console.log(`${passed} passed, ${failed} failed`);

@@ -19,6 +19,7 @@ bench: deps
 	HEMOLOOP=$(BUILD)/hemoloop bench/whole_body.sh
 	HEMOLOOP=$(BUILD)/hemoloop bench/transport_replay.sh
 	HEMOLOOP=$(BUILD)/hemoloop bench/metabolism_ogtt.sh
+	/usr/bin/python3 bench/random_variants.py --binary $(BUILD)/hemoloop
 	HEMOLOOP_REPORT_OPEN_LIMIT_MS=2000 node tests/report/report_browser_test.js --hemoloop $(BUILD)/hemoloop \
 	  --chromium "$$(command -v chromium)" --out $(BUILD)/bench-report
 

@@ -35,7 +35,8 @@ def aortic_pwv(s):
     transit time (summary.json pulse_wave, vessel 49, R. femoral). The carotid-femoral difference
     of the clinical measure is not used: in the stiffened bodies the carotid foot is found at a
     reflected upstroke (age_50: carotid transit 0.27 s against 0.11 s to the femoral), while on
-    the built-in body both give 5.3 m/s (root-femoral 5.30, carotid-femoral 5.31)."""
+    the built-in body the two were 5.3 m/s when this was written (root-femoral 5.30, carotid-femoral
+    5.31); since issue 14 they are 4.91 and 4.42 m/s at the default grid."""
     fem = s["pulse_wave"]["49"]
     return fem["distance_cm"] / 100 / fem["pwtt_s"]
 

@@ -11,6 +11,7 @@
 #include "cli/RunCommand.hpp"
 #include "cli/RunFolder.hpp"
 #include "cli/StopSignal.hpp"
+#include "cli/TimeToPeriodic.hpp"
 #include "io/CostProfileFile.hpp"
 #include "io/JsonFile.hpp"
 #include "io/ProbeCsvWriter.hpp"  // OutputError
@@ -217,6 +218,39 @@ int replayCommand(const ScalingOptions& opt) {
   return 0;
 }
 
+/// The answer on stdout: the counts, the two curves at p = 1, 2, 4 … p_max, and from which p on the
+/// iteration is faster.
+void printTimeToPeriodic(const json& t) {
+  auto num = [](const json& v) { return v.is_null() ? std::string("-") : fmt::format("{:.4g}", v.get<double>()); };
+  const auto& it = t["iteration"];
+  std::cout << fmt::format(
+      "time to the periodic state (within {:g} %): iteration {} iterations ({}, {}, coarse start {}), monolithic {} "
+      "cycles{}\n",
+      100 * t["closeness"].get<double>(), it["iterations_to_closeness"].dump(), it["acceleration"].get<std::string>(),
+      it["ordering"].get<std::string>(), t.contains("coarse_start") ? num(t["coarse_start"]["dx"]) + " m" : "none",
+      t["monolithic"]["cycles_to_closeness"].dump(),
+      t.contains("coarse_start")
+          ? fmt::format(" ({} from the coarse start)", t["monolithic"]["cycles_to_closeness_from_coarse_start"].dump())
+          : std::string());
+  const auto& c = t["curves"];
+  for (std::size_t i = 0; i < c["p"].size(); ++i) {
+    const int p = c["p"][i].get<int>();
+    if (p > 2 && (p & (p - 1)) != 0 && i + 1 != c["p"].size()) continue;
+    std::cout << fmt::format("  p = {:4d} {}: iteration {} s, monolithic {} s, monolithic from the coarse start {} s\n",
+                             p, c["measured"][i].get<bool>() ? "measured " : "simulated", num(c["iteration_s"][i]),
+                             num(c["monolithic_s"][i]), num(c["monolithic_coarse_start_s"][i]));
+  }
+  auto verdict = [&](const char* from, const char* stays, const char* what) {
+    const auto& a = t["answer"][from];
+    std::cout << (a.is_null() ? fmt::format("  {}: the iteration is not faster at any p <= {}\n", what, c["p"].size())
+                              : fmt::format("  {}: the iteration is faster from p = {}{}\n", what, a.get<int>(),
+                                            t["answer"][stays].get<bool>() ? " on" : " (not at every p after)"));
+  };
+  verdict("iteration_beats_monolithic_from_p", "stays_ahead_to_p_max", "the marcher's rest r/p");
+  verdict("iteration_beats_monolithic_from_p_rest_serial", "stays_ahead_to_p_max_rest_serial",
+          "the marcher's rest serial");
+}
+
 }  // namespace
 
 int scalingCommand(const ScalingOptions& opt) {
@@ -226,6 +260,7 @@ int scalingCommand(const ScalingOptions& opt) {
   model::Model m;
   try {
     m = model::loadModelFile(file);
+    if (opt.dx) model::applyRunOverrides(m, {opt.dx, std::nullopt, std::nullopt, std::nullopt, std::nullopt, {}});
   } catch (const model::ModelError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;
@@ -297,6 +332,41 @@ int scalingCommand(const ScalingOptions& opt) {
   }
   out["schedulers"] = scheds;
   out["p2_check"] = check;
+  out["dx"] = m.numerics.dx;
+  if (opt.timeToPeriodic && status == "completed") {
+    TimeToPeriodicOptions t;
+    t.cores = cores, t.pMax = pMax, t.split = opt.split, t.quiet = opt.quiet;
+    t.scheduler = opt.schedulers.empty() ? std::string("lpt") : opt.schedulers.front();
+    t.acceleration = opt.acceleration, t.ordering = opt.ordering, t.closeness = opt.closeness;
+    t.timedIterations = opt.iterations;
+    constexpr double kCoarseDefault = 0.007;  // the README's best start at dx 2 mm
+    t.coarseDx = opt.coarseStart >= 0 ? opt.coarseStart : (m.numerics.dx < kCoarseDefault ? kCoarseDefault : 0.0);
+    std::string ttpCsv;
+    try {
+      out["time_to_periodic"] = timeToPeriodic(m, t, stop, ttpCsv);
+      folder->dir().write("time_to_periodic.csv", ttpCsv);
+    } catch (const coupling::Interrupted&) {
+      status = "interrupted";
+    } catch (const coupling::SimulationError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      try {
+        folder->setStatus("failed", {{"command", "scaling"}, {"error", e.what()}});
+      } catch (const io::OutputError&) {  // the error above is the one to report
+      }
+      return 3;
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      try {
+        folder->setStatus("failed", {{"command", "scaling"}, {"error", e.what()}});
+      } catch (const io::OutputError&) {
+      }
+      return 1;
+    } catch (const io::OutputError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return 4;
+    }
+    if (!opt.quiet && out.contains("time_to_periodic")) printTimeToPeriodic(out["time_to_periodic"]);
+  }
   if (!writeScalingFiles(*folder, csv, out, status, {{"model_file", fs::absolute(file).string()}})) return 4;
   if (status == "interrupted") {
     std::cerr << fmt::format("hemoloop scaling: interrupted; the schedulers measured so far are in {}/\n", opt.out);

@@ -4,7 +4,8 @@
 // makespan T(p) and the per-worker busy times T_n; then it replays the p = 1 run's measured task
 // times through parallel::ScheduleSimulator for p up to pMax. Writes DIR/scaling.csv and
 // DIR/scaling.json and prints, per scheduler, the simulator's p = 2 prediction against the
-// measured p = 2 makespan.
+// measured p = 2 makespan. With timeToPeriodic, then the time to the periodic state of the cycle
+// iteration and of the monolithic marcher on p cores (cli/TimeToPeriodic.hpp).
 //
 // With `costs` set (`--costs FILE`, io/CostProfileFile.hpp) nothing is measured: the cost
 // profile is replayed through the simulator for the paper's M1, M2, M4, M8, M16 (sjf on R tasks
@@ -34,6 +35,16 @@ struct ScalingOptions {
   std::string costs;               ///< a cost profile: replay it instead of measuring
   std::optional<double> overhead;  ///< with costs: seconds per task, in place of the file's overhead_s
   bool overwrite = false;          ///< remove another run's files from DIR first
+  std::optional<double> dx;        ///< the model's grid spacing overridden [m]
+  /// Also the time to the periodic state on p cores, cycle iteration against the monolithic marcher
+  /// (cli/TimeToPeriodic.hpp): scaling.json's "time_to_periodic", DIR/time_to_periodic.csv.
+  bool timeToPeriodic = false;
+  /// With timeToPeriodic: the iteration's two-level start [m]; < 0: 0.007 m where the grid is
+  /// finer than that (the README's best configuration at dx 2 mm), else none; 0: none.
+  double coarseStart = -1;
+  std::string acceleration = "none";  ///< with timeToPeriodic: the iteration's
+  std::string ordering = "jacobi";    ///< with timeToPeriodic: the iteration's
+  double closeness = 0.01;            ///< with timeToPeriodic: relative, of the monolithic periodic state
 };
 
 /// --cores starts that many workers per measurement, --p-max sizes the simulated schedules.

@@ -277,6 +277,36 @@ static int mainImpl(int argc, char** argv) {
       ->check(within(1, hemoloop::cli::kMaxSplit))
       ->capture_default_str();
   scl->add_flag("--overwrite", so.overwrite, "DIR may hold another run's results: remove them first.");
+  scl->add_option("--dx", so.dx, "Override the model's grid spacing [m] (as `run --dx`).")->check(within(1e-5, kInf));
+  auto* sclTtp =
+      scl->add_flag("--time-to-periodic", so.timeToPeriodic,
+                    "Also the wall time to the periodic state on p cores: the cycle iteration (--coarse-start,\n"
+                    "--acceleration, --ordering; the first --scheduler, else lpt) against the monolithic marcher,\n"
+                    "both to within --closeness of the monolithic periodic state (every vessel's mean flow, the\n"
+                    "aortic-root pressure, LV/RV P-V; measured against a monolithic run to J < 1e-4). Measured at\n"
+                    "p = 1 ... cores; beyond, the iteration's task times and the marcher's per-vessel costs per\n"
+                    "cycle plus a measured fork-join cost per phase replayed by the schedule simulator up to\n"
+                    "--p-max. Writes scaling.json's time_to_periodic and DIR/time_to_periodic.csv; prints from which\n"
+                    "p the iteration is faster, if at any. On the whole body at --dx 0.002 (2 cores) it is not faster\n"
+                    "at any p <= 64 (README, \"Scaling revisited\"). Takes minutes there.");
+  scl->add_option("--coarse-start", so.coarseStart,
+                  "With --time-to-periodic: the iteration's two-level start at this grid spacing [m] (as `run\n"
+                  "--coarse-start`); 0: none. Default: 0.007 where the grid is finer, else none.")
+      ->check(within(0.0, 1.0))
+      ->needs(sclTtp);
+  scl->add_option("--acceleration", so.acceleration, "With --time-to-periodic: the iteration's (as `run`).")
+      ->check(CLI::IsMember({"none", "aitken", "iqn-ils"}))
+      ->needs(sclTtp)
+      ->capture_default_str();
+  scl->add_option("--ordering", so.ordering, "With --time-to-periodic: the iteration's (as `run`).")
+      ->check(CLI::IsMember({"jacobi", "gauss-seidel", "symmetric"}))
+      ->needs(sclTtp)
+      ->capture_default_str();
+  scl->add_option("--closeness", so.closeness,
+                  "With --time-to-periodic: the relative closeness to the monolithic periodic state both count to.")
+      ->check(within(1e-6, 0.5))
+      ->needs(sclTtp)
+      ->capture_default_str();
   scl->add_option("--scheduler", so.schedulers, "Only these schedulers (default: sjf, lpt, steal).")
       ->check(CLI::IsMember({"sjf", "lpt", "steal"}));
   scl->add_flag("-q,--quiet", so.quiet, "No progress on stderr.");
@@ -287,6 +317,7 @@ static int mainImpl(int argc, char** argv) {
                       "p = 1 ... max(24, --p-max). The same scaling.csv and scaling.json, marked as a replay.")
           ->check(CLI::ExistingFile)
           ->excludes(sclModel);
+  sclTtp->excludes(sclCosts);
   scl->add_option("--overhead", so.overhead,
                   "With --costs: seconds every task run costs on top (each part of a split task\n"
                   "is one run), in place of the file's overhead_s.")

@@ -134,6 +134,13 @@ const Figure kFigures[] = {
      "of the p workers' time left idle) and C<sub>Var</sub> (the coefficient of variation of the workers' busy times) "
      "against "
      "the number of cores p, one line per scheduler; dotted: ideal."},
+    {"periodic", "Time to the periodic state", "issue 19", R"(<div id="plot-periodic" class="plot"></div>)",
+     "Wall time to the periodic state (within the closeness given below of the monolithic periodic state) against the "
+     "number of cores p, both axes logarithmic: the paper's cycle iteration (its iterations to that closeness times "
+     "one iteration's time, plus its coarse start) and the monolithic time marcher (its cycles times one cycle's "
+     "time), from the model's start and from the same coarse start. Solid, filled markers: measured; dashed, open: "
+     "simulated (the iteration's task times and the marcher's per-vessel costs replayed by the schedule simulator, "
+     "with the marcher's measured fork&ndash;join cost per parallel phase)."},
     {"replay", "Parallel scaling replayed from a cost profile", "paper Figs. 10, 13, 14",
      R"(<div id="plot-replay" class="plot square"></div>)",
      "The same measures as the scaling figure, but nothing measured: the schedule simulator replays a cost profile "
@@ -144,10 +151,11 @@ const Figure kFigures[] = {
 };
 
 /// Whether figure `id` is on a page with (or without) the optional figures.
-bool shown(const Figure& f, bool withScaling, bool withReplay, bool withSolutes, bool withMetabolism) {
+bool shown(const Figure& f, bool withScaling, bool withReplay, bool withSolutes, bool withMetabolism,
+           bool withPeriodic) {
   const std::string id = f.id;
-  return (id != "scaling" || withScaling) && (id != "replay" || withReplay) && (id != "solutes" || withSolutes) &&
-         (id != "metabolism" || withMetabolism);
+  return (id != "scaling" || withScaling) && (id != "periodic" || withPeriodic) && (id != "replay" || withReplay) &&
+         (id != "solutes" || withSolutes) && (id != "metabolism" || withMetabolism);
 }
 
 std::string readFile(const std::string& path) {
@@ -218,10 +226,11 @@ std::string defaultPlottingLibraryPath() {
   return HEMOLOOP_PLOTTING_JS;
 }
 
-std::vector<std::string> reportFigureIds(bool withScaling, bool withReplay, bool withSolutes, bool withMetabolism) {
+std::vector<std::string> reportFigureIds(bool withScaling, bool withReplay, bool withSolutes, bool withMetabolism,
+                                         bool withPeriodic) {
   std::vector<std::string> ids;
   for (const auto& f : kFigures)
-    if (shown(f, withScaling, withReplay, withSolutes, withMetabolism)) ids.push_back(f.id);
+    if (shown(f, withScaling, withReplay, withSolutes, withMetabolism, withPeriodic)) ids.push_back(f.id);
   return ids;
 }
 
@@ -230,6 +239,8 @@ std::string renderHtmlReport(const json& dataIn, const std::string& plottingJs) 
   if (!data.contains("generated")) data["generated"] = utcNow();
   const bool withScaling = data.contains("scaling") && !data["scaling"].is_null();
   const bool withReplay = data.contains("scaling_replay") && !data["scaling_replay"].is_null();
+  // `hemoloop scaling --time-to-periodic`: the iteration against the monolithic marcher.
+  const bool withPeriodic = withScaling && data["scaling"].contains("time_to_periodic");
   // A run whose model has solutes: the figure, drawn or saying why not (no results.h5).
   const bool withSolutes = (data.contains("solutes") && !data["solutes"].is_null()) ||
                            (data.contains("summary") && data["summary"].contains("transport"));
@@ -265,13 +276,13 @@ std::string renderHtmlReport(const json& dataIn, const std::string& plottingJs) 
   html += "<nav class=\"toc\"><div class=\"wrap\">";
   int n = 0;
   for (const auto& f : kFigures) {
-    if (!shown(f, withScaling, withReplay, withSolutes, withMetabolism)) continue;
+    if (!shown(f, withScaling, withReplay, withSolutes, withMetabolism, withPeriodic)) continue;
     html += fmt::format("<a href=\"#fig-{}\">{}. {}</a>", f.id, ++n, f.title);
   }
   html += "</div></nav>\n<main class=\"wrap\">\n";
   n = 0;
   for (const auto& f : kFigures) {
-    if (!shown(f, withScaling, withReplay, withSolutes, withMetabolism)) continue;
+    if (!shown(f, withScaling, withReplay, withSolutes, withMetabolism, withPeriodic)) continue;
     html += fmt::format(
         "<section class=\"figure\" id=\"fig-{0}\" data-figure=\"{0}\" data-state=\"pending\">\n"
         "<h2><span class=\"figno\">Figure {1}.</span> {2}{3}</h2>\n<div class=\"figbody\">{4}</div>\n"

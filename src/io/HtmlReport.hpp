@@ -28,9 +28,9 @@ std::string defaultPlottingLibraryPath();
 /// The ids of the page's figure sections (each is an element id "fig-" + id): those every report
 /// has, plus "scaling" when the run directory holds scaling.json, "replay" when a replay's
 /// scaling.json is shown beside it (ReportDataOptions::replayDir) and "solutes" for a run with
-/// solutes.
+/// solutes; "periodic" when that scaling.json holds "time_to_periodic" (`scaling --time-to-periodic`).
 std::vector<std::string> reportFigureIds(bool withScaling, bool withReplay = false, bool withSolutes = false,
-                                         bool withMetabolism = false);
+                                         bool withMetabolism = false, bool withPeriodic = false);
 
 /// The page for `data` (from collectReportData) with `plottingJs` inlined.
 std::string renderHtmlReport(const nlohmann::json& data, const std::string& plottingJs);

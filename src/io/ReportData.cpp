@@ -617,6 +617,8 @@ json normalizeScaling(const json& raw) {
       if (k == "p2_check" && v.is_object()) out["p2_check"] = v;
       // A replay of a cost profile (`hemoloop scaling --costs`): what was replayed.
       if (k == "replay" && v.is_object()) out["replay"] = v;
+      // `hemoloop scaling --time-to-periodic`: the iteration against the monolithic marcher.
+      if (k == "time_to_periodic" && v.is_object()) out["time_to_periodic"] = v;
     }
   return out;
 }

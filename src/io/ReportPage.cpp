@@ -940,6 +940,49 @@ const char* const kScript = R"JS(
     state(fig, 'rendered');
   }
 
+  // ------------------------------------------------------------ issue 19: time to the periodic state
+  // `hemoloop scaling --time-to-periodic`: the cycle iteration against the monolithic marcher,
+  // log-log, measured points solid and simulated ones dashed (as the scaling figure).
+  function periodicTime() {
+    if (!$('fig-periodic')) return;
+    var T = D.scaling && D.scaling.time_to_periodic;
+    if (!T || !T.curves || !T.curves.p) return state('periodic', 'unavailable', 'scaling.json holds no time_to_periodic curves.');
+    var C = T.curves, tr = [], all = [];
+    function curve(key, name, color) {
+      if (!C[key]) return;
+      var pick = function (want) { var x = [], y = [];
+        C.p.forEach(function (p, j) {
+          var v = C[key][j];
+          if (v === null || v === undefined || !isFinite(v)) return;
+          // the last measured point starts the simulated line, so that the two join
+          if (!!C.measured[j] === want || (!want && j + 1 < C.p.length && C.measured[j] && !C.measured[j + 1])) { x.push(p); y.push(v); all.push(v); }
+        });
+        return { x: x, y: y }; };
+      var a = pick(true), b = pick(false);
+      if (a.x.length) tr.push({ x: a.x, y: a.y, mode: 'lines+markers', name: name + ' (measured)', line: { color: color, width: 2 }, marker: { size: 7 },
+                                hovertemplate: name + ', p = %{x}: %{y:.3g} s<extra></extra>' });
+      if (b.x.length > 1) tr.push({ x: b.x, y: b.y, mode: 'lines+markers', name: name + ' (simulated)', line: { color: color, width: 1.6, dash: 'dash' },
+                                    marker: { size: 6, symbol: 'circle-open' }, hovertemplate: name + ' simulated, p = %{x}: %{y:.3g} s<extra></extra>' });
+    }
+    curve('iteration_s', 'cycle iteration', '#c62828');
+    curve('monolithic_s', 'monolithic', '#0d5c8a');
+    curve('monolithic_coarse_start_s', 'monolithic from the coarse start', '#2e7d32');
+    if (!tr.length) return state('periodic', 'unavailable', 'Neither marcher reached the closeness in the iterations and cycles traced: no times.');
+    plot('plot-periodic', tr, layout({ hovermode: 'closest', xaxis: axis('cores p', Object.assign({ type: 'log' }, logTicks(C.p))),
+      yaxis: axis('time to the periodic state [s]', Object.assign({ type: 'log' }, logTicks(all))) }));
+    var I = T.iteration || {}, M = T.monolithic || {}, A = T.answer || {};
+    var counts = function (v) { return v === null || v === undefined ? 'not reached' : esc(v); };
+    captionAdd('periodic', 'Within ' + sig(100 * T.closeness, 3) + ' %: the iteration (' + esc(I.acceleration) + ', ' + esc(I.ordering) + ', ' + esc(I.scheduler) +
+      (T.coarse_start ? ', coarse start at ' + sig(1e3 * T.coarse_start.dx, 3) + ' mm, ' + esc(T.coarse_start.cycles) + ' coarse cycles' : '') + ') in ' +
+      counts(I.iterations_to_closeness) + ' iterations; the marcher in ' + counts(M.cycles_to_closeness) + ' cycles' +
+      (T.coarse_start ? ' (' + counts(M.cycles_to_closeness_from_coarse_start) + ' from the coarse start)' : '') + '. <b>' +
+      (A.iteration_beats_monolithic_from_p === null || A.iteration_beats_monolithic_from_p === undefined
+        ? 'The iteration is not faster at any p up to ' + esc(C.p[C.p.length - 1]) + '.'
+        : 'The iteration is faster from p = ' + esc(A.iteration_beats_monolithic_from_p) + (A.stays_ahead_to_p_max ? ' on.' : ' (not at every p after).')) + '</b>' +
+      (M.fork_join_s ? ' Fork&ndash;join round measured: ' + M.fork_join_s.map(function (b, i) { return 'p = ' + (i + 1) + ' ' + sig(1e6 * b, 3) + ' µs'; }).join(', ') + '.' : ''));
+    state('periodic', 'rendered');
+  }
+
   // ------------------------------------------------------------ glucose and insulin (issue 16)
   function metabolism() {
     if (!$('fig-metabolism')) return;
@@ -995,6 +1038,7 @@ const char* const kScript = R"JS(
   guard('metabolism', metabolism);
   guard('scaling', function () { scaling('scaling', D.scaling); });
   guard('replay', function () { scaling('replay', D.scaling_replay); });
+  guard('periodic', periodicTime);
   Promise.all(pending).then(function () {
     // openMs: from the start of navigation to every figure drawn; scriptMs: this script's share.
     window.hemoloopReport = { ready: true, openMs: performance.now(), scriptStartMs: t0, scriptMs: performance.now() - t0, states: states, timings: timings };

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <iostream>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -197,4 +199,100 @@ TEST(Scaling, CurvesAreConsistentAndTheSimulatorPredictsTheMeasuredP2Run) {
     std::cout << name << ": p = 2 makespan simulated " << predicted << " s, measured " << measured << " s, ratio "
               << predicted / measured << "\n";
   }
+}
+
+// `scaling --time-to-periodic` on the aortic bifurcation (dx 4 mm, coarse start 8 mm): the
+// structure of scaling.json's "time_to_periodic" and time_to_periodic.csv, and what follows from
+// the definitions, each recomputed here from the block's own measured inputs:
+//   T_iter(p)   = N_coarse · T_coarse_cycle(p) + N_iter · T_iteration(p),
+//   T_mono(p)   = N_mono · T_cycle(p), from the coarse start N_coarse · T_coarse_cycle(p) + N · T_cycle(p),
+//   the answer  = the first p where T_iter < the faster marcher;
+// and checks against independent measurements: the parts of the cost pass add up to no more than
+// the measured cycle, and the marcher's cycle model (the LPT makespans of the couplers' advances,
+// the vessels and the couplers' solves from the cost pass, + r/p + the fork–join microbenchmark's
+// rounds) predicts the measured p = 2 cycle.
+TEST(Scaling, TimeToPeriodicOfIterationAndMonolithicMarcher) {
+  const fs::path d = hemoloop::test::scratchDir("scaling-time-to-periodic");
+  hemoloop::cli::ScalingOptions o;
+  o.model = HEMOLOOP_SOURCE_DIR "/models/benchmarks/aortic_bifurcation.json";
+  o.out = d.string();
+  o.iterations = 2;
+  o.cores = 2;
+  o.pMax = 16;
+  o.dx = 0.004;
+  o.schedulers = {"lpt"};
+  o.timeToPeriodic = true;
+  o.coarseStart = 0.008;
+  o.quiet = true;
+  ASSERT_EQ(hemoloop::cli::scalingCommand(o), 0);
+  const json j = scalingJson(d);
+  ASSERT_TRUE(j.contains("time_to_periodic"));
+  const auto& t = j["time_to_periodic"];
+  const auto& c = t["curves"];
+  for (const char* key : {"p", "measured", "iteration_s", "monolithic_s", "monolithic_coarse_start_s",
+                          "iteration_simulated_s", "monolithic_simulated_s", "monolithic_coarse_start_simulated_s"})
+    ASSERT_EQ(c[key].size(), 16u) << key;
+  EXPECT_TRUE(t["reference"]["converged"].get<bool>());
+  // Boileau's bifurcation from a coarse start is within 0.5 % from the first iteration at dx 1 mm
+  // (README); at 4 mm within 1 % in a few iterations. The marcher from its default start needs
+  // several cycles (the Windkessels charge).
+  const int nIter = t["iteration"]["iterations_to_closeness"].get<int>();
+  const int nMono = t["monolithic"]["cycles_to_closeness"].get<int>();
+  const int nMonoCoarse = t["monolithic"]["cycles_to_closeness_from_coarse_start"].get<int>();
+  const int nCoarse = t["coarse_start"]["cycles"].get<int>();
+  EXPECT_GE(nIter, 1);
+  EXPECT_LE(nIter, 5);
+  EXPECT_GE(nMono, 2);
+  EXPECT_GE(nMonoCoarse, 1);
+  const auto& mono = t["monolithic"];
+  const auto& coarse = t["coarse_start"];
+  auto at = [](const json& a, int p) { return a[std::size_t(p - 1)].get<double>(); };
+  std::optional<int> beats;
+  for (int p = 1; p <= 16; ++p) {
+    SCOPED_TRACE(p);
+    const bool measured = c["measured"][std::size_t(p - 1)].get<bool>();
+    EXPECT_EQ(measured, p <= 2);
+    const double cycle = measured ? at(mono["measured_cycle_s"], p) : at(mono["simulated_cycle_s"], p);
+    const double coarseT =
+        nCoarse * (measured ? at(coarse["measured_cycle_s"], p) : at(coarse["simulated_cycle_s"], p));
+    const double iter =
+        measured ? at(t["iteration"]["measured_iteration_s"], p) : at(t["iteration"]["simulated_iteration_s"], p);
+    const double ti = at(c["iteration_s"], p), tm = at(c["monolithic_s"], p),
+                 tmc = at(c["monolithic_coarse_start_s"], p);
+    EXPECT_NEAR(ti, coarseT + nIter * iter, 1e-12 * ti);
+    EXPECT_NEAR(tm, nMono * cycle, 1e-12 * tm);
+    EXPECT_NEAR(tmc, coarseT + nMonoCoarse * cycle, 1e-12 * tmc);
+    if (!beats && ti < std::min(tm, tmc)) beats = p;
+  }
+  const auto& answer = t["answer"]["iteration_beats_monolithic_from_p"];
+  EXPECT_EQ(answer.is_null(), !beats.has_value());
+  if (beats) {
+    EXPECT_EQ(answer.get<int>(), *beats);
+  }
+  // The cost pass steps each vessel with its ends held: about the real cycle's node updates (its
+  // sub-step counts follow the pulse a little differently); its seconds are scaled by the ratio.
+  const double ratio = mono["cost_pass_node_update_ratio"].get<double>();
+  EXPECT_GT(ratio, 0.8);
+  EXPECT_LT(ratio, 1.25);
+  // The parts timed alone (vessels, couplers' advances and solves) add up to no more than the
+  // measured p = 1 cycle they are part of; measured 24–54 % of it here (the rest: the marcher's
+  // loop, checks, recording, cache misses); 67 % on the whole body at dx 2 mm.
+  const double parts = mono["vessel_seconds"].get<double>() + mono["coupler_advance_seconds"].get<double>() +
+                       mono["coupler_solve_seconds"].get<double>();
+  EXPECT_GT(parts, 0.0);
+  EXPECT_LT(parts, 1.1 * at(mono["measured_cycle_s"], 1));
+  // The cycle model against the measured p = 2 cycle, which it was not fitted to (r comes from
+  // p = 1, b(2) from the microbenchmark). Measured simulated/measured on the shared 2-core machine
+  // (load 2.5–9.6, alone and under ctest -j2): 0.46–1.23; the marcher synchronises ~15,000 times a
+  // cycle here, so a busy second core slows the measured run most. Band 0.2–2.0, as the scheduler
+  // curves' check above: it catches a model off by a factor 2–5 (costs mis-scaled, rounds
+  // miscounted), not a 10 % error. (The iteration's replay at p = 2 is that check's.)
+  const double cyc2 = at(mono["simulated_cycle_s"], 2) / at(mono["measured_cycle_s"], 2);
+  std::cout << "p = 2 monolithic cycle simulated/measured " << cyc2 << "\n";
+  EXPECT_GE(cyc2, 0.2);
+  EXPECT_LE(cyc2, 2.0);
+  std::ifstream csv(d / "time_to_periodic.csv");
+  int lines = 0;
+  for (std::string l; std::getline(csv, l);) ++lines;
+  EXPECT_EQ(lines, 1 + 16);
 }

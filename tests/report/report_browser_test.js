@@ -61,6 +61,17 @@ const scalingFixture = {
     lpt: { p: [1, 2, 4, 8, 16], S: [1, 1.97, 3.88, 7.4, 13.8], E: [1, 0.985, 0.97, 0.925, 0.8625], C_Loss: [0, 0.6, 1.7, 3.9, 7.6], C_Var: [0, 0.4, 1.2, 2.8, 5.3], measured: m },
   },
   p2_check: { sjf: { predicted_s: 0.51, measured_s: 0.5, ratio: 1.02 }, lpt: { predicted_s: 0.5, measured_s: 0.5, ratio: 1.0 } },
+  // `--time-to-periodic`: the iteration against the monolithic marcher (null: not reached).
+  time_to_periodic: {
+    closeness: 0.01, cores_measured: 2,
+    iteration: { scheduler: 'lpt', split: 1, acceleration: 'none', ordering: 'jacobi', iterations_to_closeness: 8 },
+    monolithic: { cycles_to_closeness: 14, cycles_to_closeness_from_coarse_start: 2, fork_join_s: [1e-7, 2.5e-6] },
+    coarse_start: { dx: 0.007, cycles: 12 },
+    curves: { p: [1, 2, 4, 8, 16], measured: m, iteration_s: [50, 28, 15, 9, 7], monolithic_s: [60, 35, 22, 18, 20],
+              monolithic_coarse_start_s: [15, 9, 6, 5, 6], iteration_simulated_s: [50, 27, 15, 9, 7],
+              monolithic_simulated_s: [60, 33, 22, 18, 20], monolithic_coarse_start_simulated_s: [15, 8.5, 6, 5, 6] },
+    answer: { iteration_beats_monolithic_from_p: null, stays_ahead_to_p_max: null },
+  },
 };
 
 async function openReport(context, file, name) {
@@ -150,7 +161,7 @@ async function main() {
     // -- whole body
     const r = await openReport(context, path.join(wb, 'report.html'), 'whole-body');
     const figs = await figures(r.page);
-    const expected = ['convergence', 'bodymap', 'heart', 'aorta', 'portal', 'vessel', 'meanflow', 'scaling', 'replay'];
+    const expected = ['convergence', 'bodymap', 'heart', 'aorta', 'portal', 'vessel', 'meanflow', 'scaling', 'periodic', 'replay'];
     check(expected.every((id) => figs.some((f) => f.id === id)), 'whole-body: every figure section is present', figs.map((f) => f.id).join(', '));
     for (const f of figs) {
       const empty = f.plots.filter((p) => p.points === 0 || p.svg === 0).map((p) => p.id);
@@ -168,6 +179,20 @@ async function main() {
           'whole-body: the replay figure draws M1 ... M16, lpt and steal as replayed lines', rep.names.join(', ') + '; dashed ' + rep.dashed);
     check(/nothing was measured/.test(rep.caption) && /Table 4/.test(rep.caption), 'whole-body: the replay figure says it is a replay of Table 4');
     await r.page.locator('#fig-replay').screenshot({ path: path.join(out, 'replay.png') });
+    // Time to the periodic state (issue 19): three curves, each measured (p = 1, 2, solid) and
+    // simulated (dashed, from p = 2 on), on logarithmic axes, and the answer in the caption.
+    const ttp = await r.page.evaluate(() => {
+      const p = document.getElementById('plot-periodic');
+      return { names: (p.data || []).map((t) => t.name), dashed: (p.data || []).filter((t) => t.line && t.line.dash === 'dash').map((t) => t.x.join(',')),
+               log: p.layout.xaxis.type === 'log' && p.layout.yaxis.type === 'log',
+               caption: document.querySelector('#fig-periodic .caption').textContent };
+    });
+    check(ttp.names.length === 6 && ttp.dashed.length === 3 && ttp.dashed.every((x) => x === '2,4,8,16') && ttp.log,
+          'whole-body: the time-to-periodic figure draws iteration and monolithic, measured and simulated, log-log',
+          ttp.names.join(', ') + '; dashed at ' + ttp.dashed.join(' | ') + '; log ' + ttp.log);
+    check(/in 8 iterations/.test(ttp.caption) && /14 cycles/.test(ttp.caption) && /not faster at any p up to 16/.test(ttp.caption),
+          'whole-body: the time-to-periodic caption gives the counts and the answer', ttp.caption);
+    await r.page.locator('#fig-periodic').screenshot({ path: path.join(out, 'periodic.png') });
     const nVessels = await r.page.evaluate(() => JSON.parse(document.getElementById('report-data').textContent).cycle.vessels.length);
     const options = await r.page.$$eval('#vessel-select option', (o) => o.length);
     check(options === nVessels && nVessels > 100, 'whole-body: the vessel list holds every vessel', options + ' of ' + nVessels);

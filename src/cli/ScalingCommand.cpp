@@ -273,6 +273,11 @@ int scalingCommand(const ScalingOptions& opt) {
   if (!knownSchedulers(names)) return 1;
   const int cores = opt.cores > 0 ? opt.cores : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int pMax = std::max(opt.pMax, cores);
+  if (opt.timeToPeriodic && cores < 2) {  // refused before anything runs
+    std::cerr << fmt::format("error: --time-to-periodic needs --cores 2 or more (it measures p = 1 and 2), got {}\n",
+                             cores);
+    return 1;
+  }
   std::optional<RunFolder> folder;
   if (!openFolder(opt, {{"model_file", fs::absolute(file).string()}}, folder)) return 4;
   json out = {{"model", m.name},         {"model_file", fs::absolute(file).string()},

@@ -65,7 +65,8 @@ double distance(const Fingerprint& a, const Fingerprint& ref) {
   for (std::size_t v = 0; v < ref.meanQ.size(); ++v)
     worst = std::max(worst, std::abs(a.meanQ[v] - ref.meanQ[v]) / std::max(std::abs(ref.meanQ[v]), 1e-3 * top));
   worst = std::max(worst, rmsOfSwing(a.aorticP, ref.aorticP));
-  for (std::size_t c = 0; c < ref.chamber.size(); ++c) worst = std::max(worst, rmsOfSwing(a.chamber[c], ref.chamber[c]));
+  for (std::size_t c = 0; c < ref.chamber.size(); ++c)
+    worst = std::max(worst, rmsOfSwing(a.chamber[c], ref.chamber[c]));
   return worst;
 }
 
@@ -103,7 +104,10 @@ double forkJoinSeconds(int p) {
   tbb::task_arena arena(p);
   double s = 0;
   arena.execute([&] {
-    auto round = [p] { tbb::parallel_for(0, p, [](int) {}, tbb::static_partitioner()); };
+    auto round = [p] {
+      tbb::parallel_for(
+          0, p, [](int) {}, tbb::static_partitioner());
+    };
     for (int k = 0; k < 500; ++k) round();  // wakes the workers
     constexpr int kRounds = 20000;
     const auto t0 = Clock::now();
@@ -238,9 +242,9 @@ std::vector<double> vesselPass(coupling::Simulation& sim, const model::Model& m,
     try {
       for (long long k = 0; k < steps; ++k) {
         const double ta = t0 + double(k) * dtc;
-        const int n = global ? global
-                             : coupling::substepCount(dtc, w.maxCharacteristicRate(), m.numerics.cfl,
-                                                      m.numerics.timeStep);
+        const int n = global
+                          ? global
+                          : coupling::substepCount(dtc, w.maxCharacteristicRate(), m.numerics.cfl, m.numerics.timeStep);
         coupling::advanceVessel(w, ta, dtc, ta + dtc, n, ends);
         nodeUpdates += double(n) * w.nodes();
       }
@@ -321,8 +325,7 @@ json monoJson(const MonoModel& mm, int pMax) {
 
 /// The coarse grid's periodic state interpolated linearly onto `fine`'s grids (its 0D states as
 /// they are), as the marcher's warm start.
-coupling::Simulation::PeriodicState interpolated(coupling::Simulation::PeriodicState ps,
-                                                 coupling::Simulation& fine) {
+coupling::Simulation::PeriodicState interpolated(coupling::Simulation::PeriodicState ps, coupling::Simulation& fine) {
   const auto& net = fine.network();
   for (std::size_t v = 0; v < net.vessels().size(); ++v) {
     const std::size_t nf = net.vessels()[v].A.size(), nc = ps.A[v].size();
@@ -514,7 +517,9 @@ json timeToPeriodic(const model::Model& model, const TimeToPeriodicOptions& opt,
         staysAhead = false;
       }
     }
-    json toJson() const { return {{"from_p", from ? json(*from) : json()}, {"stays_ahead_to_p_max", from ? json(staysAhead) : json()}}; }
+    json toJson() const {
+      return {{"from_p", from ? json(*from) : json()}, {"stays_ahead_to_p_max", from ? json(staysAhead) : json()}};
+    }
   } answer, answerSerial;
   json iterSimArr = json::array();
   for (int p = 1; p <= opt.pMax; ++p) {
@@ -522,8 +527,7 @@ json timeToPeriodic(const model::Model& model, const TimeToPeriodicOptions& opt,
     std::optional<double> ti, tm, tmc, tmR, tmcR, tiS, tmS, tmcS;
     const double monoCycle = measured ? mono.measured[std::size_t(p - 1)] : mono.cycle(p);
     const double monoCycleR = measured ? monoCycle : mono.cycle(p, true);
-    const double coarseR =
-        !coarseMono ? 0.0 : measured ? coarseSeconds(p, true) : nCoarse * coarseMono->cycle(p, true);
+    const double coarseR = !coarseMono ? 0.0 : measured ? coarseSeconds(p, true) : nCoarse * coarseMono->cycle(p, true);
     if (nIter > 0) {
       ti = coarseSeconds(p, measured) + nIter * (measured ? iterMeasured[std::size_t(p - 1)] : iterSimulated(p));
       tiS = coarseSeconds(p, false) + nIter * iterSimulated(p);
@@ -543,8 +547,8 @@ json timeToPeriodic(const model::Model& model, const TimeToPeriodicOptions& opt,
     c["monolithic_coarse_start_rest_serial_s"].push_back(nullable(tmcR));
     c["iteration_simulated_s"].push_back(nullable(tiS)), c["monolithic_simulated_s"].push_back(nullable(tmS));
     c["monolithic_coarse_start_simulated_s"].push_back(nullable(tmcS));
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", p, measured ? 1 : 0, csvValue(ti), csvValue(tm), csvValue(tmc),
-                       csvValue(tmR), csvValue(tmcR), csvValue(tiS), csvValue(tmS), csvValue(tmcS));
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", p, measured ? 1 : 0, csvValue(ti), csvValue(tm),
+                       csvValue(tmc), csvValue(tmR), csvValue(tmcR), csvValue(tiS), csvValue(tmS), csvValue(tmcS));
   }
 
   json out = {

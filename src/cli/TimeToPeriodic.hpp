@@ -13,18 +13,23 @@
 //               scheduler, colours for Gauss–Seidel orderings); what iterate() spends outside its
 //               tasks (acceleration, volume correction, J) is taken as serial:
 //                 T_iter(p) = T_coarse(p) + N_iter · (makespan_sim(p) + serial_iter).
-//   monolithic  one cycle at its periodic state per p ≤ cores, measured; beyond, from a separate
-//               pass that steps a copy of every vessel alone through a cycle with the same stepper
-//               (VesselStepper, the sub-step count of its own Courant limit; the coupled ends held
-//               at their incoming invariants), its seconds scaled by the real cycle's node updates
-//               over the pass's. Then per cycle, with c_v those per-vessel seconds, b(p) one
-//               fork–join round on p workers (a microbenchmark: an empty tbb::parallel_for, as the
-//               marcher's phases run) and phases the marcher's parallel rounds per cycle:
-//                 T_cycle(p) = makespan_lpt({c_v}, p) + r/p + phases · b(p),
-//                 r = T_cycle(1) − Σ c_v − phases · b(1)  (junctions, beds, heart, checks: treated
-//                 as perfectly parallel, which favours the marcher);
-//               b(p) for p above the cores measured: b(2) · log2 p (a tree barrier's rounds).
-//               T_mono(p) = N_mono · T_cycle(p) (+ T_coarse(p) from the coarse start).
+//   monolithic  one cycle at its periodic state per p ≤ cores, measured; beyond, from separate
+//               passes over that state with the marcher's own pieces (the hot loop itself is not
+//               instrumented): every vessel alone through a cycle (VesselStepper, the sub-steps of
+//               its own Courant limit, its ends held at their incoming invariants; seconds scaled by
+//               the real cycle's node updates over the pass's), and every coupler (junctions, bed
+//               drain groups, heart) through a cycle of its 0D advances and end solves, the vessels
+//               frozen. The simulator replays them as the marcher's three phases with a barrier
+//               after each (colours: advances, vessels, solves; LPT, as the marcher hands out its
+//               largest items first), b(p) one fork–join round on p workers (a microbenchmark: an
+//               empty tbb::parallel_for over p chunks) and phases the marcher's rounds per cycle:
+//                 T_cycle(p) = makespan_lpt(phases, p) + r/p + phases · b(p),
+//                 r = T_cycle(1) − Σ costs − phases · b(1)  (its loop, checks, recording, and what
+//                 the parts cost more in place than alone: as perfectly parallel, which favours the
+//                 marcher; "rest_serial" curves keep r on one worker, the bound that favours the
+//                 iteration);
+//               b(p) above the cores measured: b(cores) · log2 p / log2 cores (a tree barrier's
+//               rounds). T_mono(p) = N_mono · T_cycle(p) (+ T_coarse(p) from the coarse start).
 //   coarse      the two-level start: the monolithic marcher on the coarse grid to J < 1e-3, its
 //               cycles N_coarse; T_coarse(p) = N_coarse · T_coarse_cycle(p) by the same model.
 // Points p ≤ cores are measured (`measured`), the others simulated; both are also given

@@ -284,11 +284,12 @@ static int mainImpl(int argc, char** argv) {
                     "--acceleration, --ordering; the first --scheduler, else lpt) against the monolithic marcher,\n"
                     "both to within --closeness of the monolithic periodic state (every vessel's mean flow, the\n"
                     "aortic-root pressure, LV/RV P-V; measured against a monolithic run to J < 1e-4). Measured at\n"
-                    "p = 1 ... cores; beyond, the iteration's task times and the marcher's per-vessel costs per\n"
-                    "cycle plus a measured fork-join cost per phase replayed by the schedule simulator up to\n"
-                    "--p-max. Writes scaling.json's time_to_periodic and DIR/time_to_periodic.csv; prints from which\n"
-                    "p the iteration is faster, if at any. On the whole body at --dx 0.002 (2 cores) it is not faster\n"
-                    "at any p <= 64 (README, \"Scaling revisited\"). Takes minutes there.");
+                    "p = 1 ... cores; beyond, the iteration's task times and the marcher's per-vessel and\n"
+                    "per-coupler costs per cycle plus a measured fork-join cost per round replayed by the schedule\n"
+                    "simulator up to --p-max. Writes scaling.json's time_to_periodic and DIR/time_to_periodic.csv;\n"
+                    "prints from which p the iteration is faster, if at any. On the whole body at --dx 0.002 it is\n"
+                    "not faster on 1 or 2 cores (measured); simulated, at best a few percent from p ~ 24, within the\n"
+                    "model's uncertainty (README, \"Scaling revisited\"). About a minute there.");
   scl->add_option("--coarse-start", so.coarseStart,
                   "With --time-to-periodic: the iteration's two-level start at this grid spacing [m] (as `run\n"
                   "--coarse-start`); 0: none. Default: 0.007 where the grid is finer, else none.")

@@ -139,8 +139,8 @@ const Figure kFigures[] = {
      "number of cores p, both axes logarithmic: the paper's cycle iteration (its iterations to that closeness times "
      "one iteration's time, plus its coarse start) and the monolithic time marcher (its cycles times one cycle's "
      "time), from the model's start and from the same coarse start. Solid, filled markers: measured; dashed, open: "
-     "simulated (the iteration's task times and the marcher's per-vessel costs replayed by the schedule simulator, "
-     "with the marcher's measured fork&ndash;join cost per parallel phase)."},
+     "simulated (the iteration's task times and the marcher's per-vessel and per-coupler costs replayed by the "
+     "schedule simulator, with the marcher's measured fork&ndash;join cost per parallel phase)."},
     {"replay", "Parallel scaling replayed from a cost profile", "paper Figs. 10, 13, 14",
      R"(<div id="plot-replay" class="plot square"></div>)",
      "The same measures as the scaling figure, but nothing measured: the schedule simulator replays a cost profile "

@@ -296,3 +296,15 @@ TEST(Scaling, TimeToPeriodicOfIterationAndMonolithicMarcher) {
   for (std::string l; std::getline(csv, l);) ++lines;
   EXPECT_EQ(lines, 1 + 16);
 }
+
+// --time-to-periodic measures p = 1 and 2: one core is refused up front (exit 1, nothing written).
+TEST(Scaling, TimeToPeriodicNeedsTwoCores) {
+  const std::string dir = hemoloop::test::scratchDir("scaling-time-to-periodic-one-core");
+  const auto r = hemoloop::test::runHemoloop("scaling '" HEMOLOOP_SOURCE_DIR
+                                             "/models/benchmarks/aortic_bifurcation.json' --time-to-periodic "
+                                             "--cores 1 --out '" +
+                                             dir + "/out' -q");
+  EXPECT_EQ(r.exitCode, 1) << r.output;
+  EXPECT_NE(r.output.find("--time-to-periodic needs --cores 2"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir + "/out/scaling.json"));
+}

@@ -468,14 +468,13 @@ json timeToPeriodic(const model::Model& model, const TimeToPeriodicOptions& opt,
   double iterSerial = 0, iterTasks = 0;
   for (int p = 1; p <= P; ++p) {
     auto it = iteration(p);
-    double wall = 0;
-    coupling::IterationTiming last;
-    for (int k = 0; k < std::max(1, opt.timedIterations); ++k) {
-      if (stop.load()) throw coupling::Interrupted("interrupted between iterations");
-      const auto t0 = Clock::now();
-      last = it->iterate(nullptr);
-      wall = since(t0);
-    }
+    // As a run iterates (CycleIteration::runPeriodic: each iteration recorded, J after it); the
+    // last iteration's wall time and task times are kept (the first plans from estimates).
+    const auto r = it->runPeriodic(std::max(1, opt.timedIterations), 0.0, {}, &stop);
+    if (r.end == coupling::Simulation::PeriodicReport::End::Interrupted) throw coupling::Interrupted(r.error);
+    if (r.end == coupling::Simulation::PeriodicReport::End::Failed) throw coupling::SimulationError(r.error);
+    const double wall = r.cycleWallSeconds.back();
+    const coupling::IterationTiming& last = it->timings().back();
     iterMeasured.push_back(wall);
     if (p == 1) {
       iterSim.emplace(parallel::ScheduleSimulator::fromReport(last.report));

@@ -288,7 +288,7 @@ static int mainImpl(int argc, char** argv) {
                     "per-coupler costs per cycle plus a measured fork-join cost per round replayed by the schedule\n"
                     "simulator up to --p-max. Writes scaling.json's time_to_periodic and DIR/time_to_periodic.csv;\n"
                     "prints from which p the iteration is faster, if at any. On the whole body at --dx 0.002 it is\n"
-                    "not faster on 1 or 2 cores (measured); simulated, at best a few percent from p ~ 24, within the\n"
+                    "not faster on 1 or 2 cores (measured); simulated, at best a few percent from p ~ 30, within the\n"
                     "model's uncertainty (README, \"Scaling revisited\"). About a minute there.");
   scl->add_option("--coarse-start", so.coarseStart,
                   "With --time-to-periodic: the iteration's two-level start at this grid spacing [m] (as `run\n"

@@ -276,7 +276,7 @@ TEST(Scaling, TimeToPeriodicOfIterationAndMonolithicMarcher) {
   EXPECT_LT(ratio, 1.25);
   // The parts timed alone (vessels, couplers' advances and solves) add up to no more than the
   // measured p = 1 cycle they are part of; measured 24–54 % of it here (the rest: the marcher's
-  // loop, checks, recording, cache misses); 67 % on the whole body at dx 2 mm.
+  // loop, checks, recording, cache misses); 88–97 % on the whole body at dx 2 mm (README).
   const double parts = mono["vessel_seconds"].get<double>() + mono["coupler_advance_seconds"].get<double>() +
                        mono["coupler_solve_seconds"].get<double>();
   EXPECT_GT(parts, 0.0);

@@ -8,11 +8,12 @@ namespace hemoloop::solvers {
 namespace {
 
 // Newton on g(A) = 0 with g' > 0 on the subsonic branch; steps are damped to keep A > 0.
-template <class G, class DG>
-double newtonArea(G g, DG dg, double A, double scale, const char* what) {
+// fd(A, g, g') evaluates both at once (they share Γ(A)).
+template <class FD>
+double newtonArea(FD fd, double A, double scale, const char* what) {
   for (int it = 0; it < 60; ++it) {
-    const double f = g(A);
-    const double d = dg(A);
+    double f, d;
+    fd(A, f, d);
     if (!std::isfinite(f) || !std::isfinite(d) || d == 0.0)
       throw EndSolveError(fmt::format("{} end solve: non-finite residual at A = {:.6g} m^2", what, A));
     double step = f / d;
@@ -28,8 +29,13 @@ double newtonArea(G g, DG dg, double A, double scale, const char* what) {
 
 EndState solveFlowEnd(const OutgoingRelation& rel, double Qt, double Aguess) {
   const double scale = std::abs(Qt) + 1e-3 * rel.wall().A0 * rel.law().referenceWaveSpeed(rel.wall(), rel.rho());
-  const double A = newtonArea([&](double a) { return rel.flow(a) - Qt; }, [&](double a) { return rel.dFlowdA(a); },
-                              Aguess, scale, "flow");
+  const double A = newtonArea(
+      [&](double a, double& f, double& d) {
+        double q;
+        rel.flowAndDerivative(a, q, d);
+        f = q - Qt;
+      },
+      Aguess, scale, "flow");
   return {A, Qt};
 }
 
@@ -48,9 +54,14 @@ EndState solveResistanceEnd(const OutgoingRelation& rel, double R, double Pc, do
   const auto& law = rel.law();
   const auto& w = rel.wall();
   const double scale = std::abs(Pc) + w.K;
-  const double A =
-      newtonArea([&](double a) { return law.pressure(a, w) - sigma * R * rel.flow(a) - Pc; },
-                 [&](double a) { return law.dPdA(a, w) - sigma * R * rel.dFlowdA(a); }, Aguess, scale, "resistance");
+  const double A = newtonArea(
+      [&](double a, double& f, double& d) {
+        double q, dq;
+        rel.flowAndDerivative(a, q, dq);
+        f = law.pressure(a, w) - sigma * R * q - Pc;
+        d = law.dPdA(a, w) - sigma * R * dq;
+      },
+      Aguess, scale, "resistance");
   return {A, rel.flow(A)};
 }
 

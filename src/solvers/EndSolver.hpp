@@ -32,6 +32,12 @@ class OutgoingRelation {
   double dFlowdA(double A) const {
     return W_ - s_ * law_.gamma(A, w_, rho_, mode_) - s_ * A * law_.dGammadA(A, w_, rho_, mode_);
   }
+  /// flow(A) and dFlowdA(A) together, with one evaluation of Γ (the Newton solves' step).
+  void flowAndDerivative(double A, double& Q, double& dQ) const {
+    const double u = W_ - s_ * law_.gamma(A, w_, rho_, mode_);
+    Q = A * u;
+    dQ = u - s_ * A * law_.dGammadA(A, w_, rho_, mode_);
+  }
   const physics::TubeLaw& law() const { return law_; }
   const physics::Wall& wall() const { return w_; }
   double rho() const { return rho_; }

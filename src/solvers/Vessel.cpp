@@ -60,7 +60,13 @@ Vessel::Vessel(const model::VesselSpec& spec, const model::Blood& blood, const m
       &Vessel::stepInteriorKernel<false, true, false>,  &Vessel::stepInteriorKernel<false, true, true>,
       &Vessel::stepInteriorKernel<true, false, false>,  &Vessel::stepInteriorKernel<true, false, true>,
       &Vessel::stepInteriorKernel<true, true, false>,   &Vessel::stepInteriorKernel<true, true, true>};
+  static constexpr RateKernel rateKernels[8] = {
+      &Vessel::rateAndFluxesKernel<false, false, false>, &Vessel::rateAndFluxesKernel<false, false, true>,
+      &Vessel::rateAndFluxesKernel<false, true, false>,  &Vessel::rateAndFluxesKernel<false, true, true>,
+      &Vessel::rateAndFluxesKernel<true, false, false>,  &Vessel::rateAndFluxesKernel<true, false, true>,
+      &Vessel::rateAndFluxesKernel<true, true, false>,   &Vessel::rateAndFluxesKernel<true, true, true>};
   kernel_ = kernels[(vein ? 4 : 0) + (tapered_ ? 2 : 0) + (sq ? 1 : 0)];
+  rateKernel_ = rateKernels[(vein ? 4 : 0) + (tapered_ ? 2 : 0) + (sq ? 1 : 0)];
 
   A.resize(nn);
   Q.assign(nn, spec.initialFlow);
@@ -86,24 +92,34 @@ Vessel::Sample Vessel::sampleAt(double x) const {
 
 namespace {
 
-/// (|u| + c) at n points into r, with c² = (K/ρ) a ψ'(a) written out per law (as
-/// TubeLaw::waveSpeed: ½√a for the artery, 10 a¹⁰ + 1.5 a^{−3/2} for the vein) so the loop
-/// vectorises; the maximum is taken afterwards.
+/// (|u| + c) at one point, with c² = (K/ρ) a ψ'(a) written out per law (as TubeLaw::waveSpeed:
+/// ½√a for the artery, 10 a¹⁰ + 1.5 a^{−3/2} for the vein) so the loops vectorise.
+template <bool Vein>
+inline double characteristicSpeed(double A, double Q, double invA0, double KA0r) {
+  const double a = A * invA0;
+  const double s = std::sqrt(a);
+  double apsiPrime;
+  if constexpr (Vein) {
+    const double a2 = a * a, a4 = a2 * a2, a10 = a4 * a4 * a2;
+    apsiPrime = 10.0 * a10 + 1.5 / (a * s);
+  } else {
+    apsiPrime = 0.5 * s;
+  }
+  return std::abs(Q / A) + std::sqrt(KA0r * invA0 * apsiPrime);
+}
+
+/// (|u| + c) at n points into r; the maximum is taken afterwards.
 template <bool Vein>
 void characteristicSpeeds(int n, const double* __restrict A, const double* __restrict Q, const double* __restrict invA0,
                           const double* __restrict KA0r, double* __restrict r) {
-  for (int i = 0; i < n; ++i) {
-    const double a = A[i] * invA0[i];
-    const double s = std::sqrt(a);
-    double apsiPrime;
-    if constexpr (Vein) {
-      const double a2 = a * a, a4 = a2 * a2, a10 = a4 * a4 * a2;
-      apsiPrime = 10.0 * a10 + 1.5 / (a * s);
-    } else {
-      apsiPrime = 0.5 * s;
-    }
-    r[i] = std::abs(Q[i] / A[i]) + std::sqrt(KA0r[i] * invA0[i] * apsiPrime);
-  }
+  for (int i = 0; i < n; ++i) r[i] = characteristicSpeed<Vein>(A[i], Q[i], invA0[i], KA0r[i]);
+}
+
+/// The largest of r[0 … n−1], NaN if any is NaN (the caller's step check then fails loudly).
+double maxOrNaN(int n, const double* r) {
+  double m = 0.0;
+  for (int i = 0; i < n; ++i) m = r[i] > m || r[i] != r[i] ? r[i] : m;
+  return m;
 }
 
 }  // namespace
@@ -118,10 +134,7 @@ double Vessel::maxCharacteristicRate(int first, int last) const {
     characteristicSpeeds<true>(n, &A[i], &Q[i], &cN_.invA0[i], &cN_.KA0r[i], r);
   else
     characteristicSpeeds<false>(n, &A[i], &Q[i], &cN_.invA0[i], &cN_.KA0r[i], r);
-  // Written so that a NaN anywhere makes the rate NaN (the caller's step check then fails loudly).
-  double m = 0.0;
-  for (int i = 0; i < n; ++i) m = r[i] > m || r[i] != r[i] ? r[i] : m;
-  return m / dx_;
+  return maxOrNaN(n, r) / dx_;
 }
 
 int Vessel::fastestNode() const {
@@ -134,7 +147,7 @@ int Vessel::fastestNode() const {
   return best;
 }
 
-double Vessel::invariantSource(int i, double sign) const {
+double Vessel::invariantSource(int i, double sign, double c, double g) const {
   const Wall& w = wall_[i];
   const double Ai = A[i], u = Q[i] / Ai;
   double s = -friction_(Ai, Q[i], w.A0) / Ai;
@@ -142,31 +155,39 @@ double Vessel::invariantSource(int i, double sign) const {
   // ∂P/∂x|_A = K' ψ(a) − K a ψ'(a) A0'/A0;  ∂Γ/∂x|_A = (K'/2K) Γ − A Γ'(A) A0'/A0 (Γ ∝ √K·G(a)).
   const double a = Ai / w.A0;
   const double dPdx = dK_[i] * law_.psi(a) - w.K * law_.apsiPrime(a) * dA0_[i] / w.A0;
-  const double g = law_.gamma(Ai, w, rho_, mode_);
-  const double dGdx = 0.5 * dK_[i] / w.K * g - Ai * law_.dGammadA(Ai, w, rho_, mode_) * dA0_[i] / w.A0;
-  const double lambda = u + sign * waveSpeed(i);
+  // Γ'(A) is c/A but for the paper's venous Γ (TubeLaw::dGammadA).
+  const double dG = law_.kind() == physics::LawKind::Artery || mode_ == physics::InvariantMode::Exact
+                        ? c / Ai
+                        : law_.dGammadA(Ai, w, rho_, mode_);
+  const double dGdx = 0.5 * dK_[i] / w.K * g - Ai * dG * dA0_[i] / w.A0;
+  const double lambda = u + sign * c;
   return s - dPdx / rho_ + sign * lambda * dGdx;
 }
 
 void Vessel::computeOutgoingInvariants(double dt) {
+  // c and Γ of the two nodes at each end, each evaluated once (the foot, the invariants and their
+  // sources all use them; c of the inner nodes only a taper's source).
+  const int N = n_;
+  const double c0 = waveSpeed(0), cN = waveSpeed(N);
+  const double c1 = tapered_ ? waveSpeed(1) : 0.0, cM = tapered_ ? waveSpeed(N - 1) : 0.0;
+  const double g0 = gamma(0, A[0]), g1 = gamma(1, A[1]), gM = gamma(N - 1, A[N - 1]), gN = gamma(N, A[N]);
   // Inlet: backward characteristic λ_b = u − c < 0 reaches x = 0 from x = −λ_b Δt.
   {
     const double u0 = Q[0] / A[0];
-    const double th = std::clamp(-(u0 - waveSpeed(0)) * dt / dx_, 0.0, 1.0);
-    const double w0 = u0 - gamma(0, A[0]);
-    const double w1 = Q[1] / A[1] - gamma(1, A[1]);
-    const double s0 = invariantSource(0, -1.0), s1 = invariantSource(1, -1.0);
+    const double th = std::clamp(-(u0 - c0) * dt / dx_, 0.0, 1.0);
+    const double w0 = u0 - g0;
+    const double w1 = Q[1] / A[1] - g1;
+    const double s0 = invariantSource(0, -1.0, c0, g0), s1 = invariantSource(1, -1.0, c1, g1);
     const double sFoot = (1 - th) * s0 + th * s1;
     wIn_ = (1 - th) * w0 + th * w1 + 0.5 * dt * (sFoot + s0);
   }
   // Outlet: forward characteristic λ_f = u + c > 0 reaches x = L from x = L − λ_f Δt.
   {
-    const int N = n_;
     const double uN = Q[N] / A[N];
-    const double th = std::clamp((uN + waveSpeed(N)) * dt / dx_, 0.0, 1.0);
-    const double wN = uN + gamma(N, A[N]);
-    const double wM = Q[N - 1] / A[N - 1] + gamma(N - 1, A[N - 1]);
-    const double sN = invariantSource(N, 1.0), sM = invariantSource(N - 1, 1.0);
+    const double th = std::clamp((uN + cN) * dt / dx_, 0.0, 1.0);
+    const double wN = uN + gN;
+    const double wM = Q[N - 1] / A[N - 1] + gM;
+    const double sN = invariantSource(N, 1.0, cN, gN), sM = invariantSource(N - 1, 1.0, cM, gM);
     const double sFoot = (1 - th) * sN + th * sM;
     wOut_ = (1 - th) * wN + th * wM + 0.5 * dt * (sFoot + sN);
   }
@@ -215,6 +236,22 @@ void fluxesAndSources(int n, const double* __restrict A, const double* __restric
     fluxAndSource<Vein, Tapered, SqrtFriction>(A[i], Q[i], invA0[i], KA0r[i], Tk[i], Ta[i], fc, G[i], S[i]);
 }
 
+/// fluxesAndSources and characteristicSpeeds in one pass (they share a = A/A0 and √a).
+template <bool Vein, bool Tapered, bool SqrtFriction>
+void fluxesSourcesAndSpeeds(int n, const double* __restrict A, const double* __restrict Q,
+                            const double* __restrict invA0, const double* __restrict KA0r, const double* __restrict Tk,
+                            const double* __restrict Ta, double fc, double* __restrict G, double* __restrict S,
+                            double* __restrict r) {
+  for (int i = 0; i < n; ++i) {
+    // Through locals: with the outputs written in place GCC 12 does not vectorise this loop.
+    const double a = A[i], q = Q[i], ia = invA0[i], k = KA0r[i];
+    double g, src;
+    fluxAndSource<Vein, Tapered, SqrtFriction>(a, q, ia, k, Tk[i], Ta[i], fc, g, src);
+    G[i] = g, S[i] = src;
+    r[i] = characteristicSpeed<Vein>(a, q, ia, k);
+  }
+}
+
 /// Half step of eq. 18 (A as a deviation from rest).
 void halfStep(int n, double r, double dt, const double* __restrict A, const double* __restrict Q,
               const double* __restrict G, const double* __restrict S, const double* __restrict nA0,
@@ -241,8 +278,10 @@ void Vessel::stepInteriorKernel(double dt) {
   const int N = n_;
   const double r = dt / dx_;
   const double fc = friction_.coefficient;
-  fluxesAndSources<Vein, Tapered, SqrtFriction>(N + 1, A.data(), Q.data(), cN_.invA0.data(), cN_.KA0r.data(),
-                                                cN_.Tk.data(), cN_.Ta.data(), fc, G_.data(), S_.data());
+  if (!fluxesReady_)
+    fluxesAndSources<Vein, Tapered, SqrtFriction>(N + 1, A.data(), Q.data(), cN_.invA0.data(), cN_.KA0r.data(),
+                                                  cN_.Tk.data(), cN_.Ta.data(), fc, G_.data(), S_.data());
+  fluxesReady_ = false;
   // Half step at i + 1/2 (eq. 18), A averaged as a deviation from rest so that A = A0(x) gives A0
   // at the half node exactly (A0 is quadratic in x for a linear radius taper).
   halfStep(N, r, dt, A.data(), Q.data(), G_.data(), S_.data(), cN_.A0.data(), cH_.A0.data(), Ah_.data(), Qh_.data());
@@ -252,7 +291,29 @@ void Vessel::stepInteriorKernel(double dt) {
   fullStep(N, r, dt, Qh_.data(), Gh_.data(), Sh_.data(), A.data(), Q.data());
 }
 
+template <bool Vein, bool Tapered, bool SqrtFriction>
+double Vessel::rateAndFluxesKernel() {
+  fluxesSourcesAndSpeeds<Vein, Tapered, SqrtFriction>(n_ + 1, A.data(), Q.data(), cN_.invA0.data(), cN_.KA0r.data(),
+                                                      cN_.Tk.data(), cN_.Ta.data(), friction_.coefficient, G_.data(),
+                                                      S_.data(), rate_.data());
+  const double rate = maxOrNaN(n_ + 1, rate_.data()) / dx_;
+  fluxesReady_ = std::isfinite(rate);  // else the caller stops: no step follows
+  return rate;
+}
+
 void Vessel::stepInterior(double dt) { (this->*kernel_)(dt); }
+
+double Vessel::maxCharacteristicRateAndFluxes() { return (this->*rateKernel_)(); }
+
+bool Vessel::allPhysical(int first, int last) const {
+  // Branch-free in doubles, so that it vectorises (GCC 12 does not with a bool): A ≤ 0 or NaN
+  // adds 1, a NaN or infinity in A or Q makes x·0 and so the sum NaN.
+  const double* a = A.data();
+  const double* q = Q.data();
+  double bad = 0.0;
+  for (int i = first; i <= last; ++i) bad += (a[i] > 0.0 ? 0.0 : 1.0) + a[i] * 0.0 + q[i] * 0.0;
+  return bad == 0.0;
+}
 
 double Vessel::volume() const {
   double s = 0.5 * (A.front() + A.back());

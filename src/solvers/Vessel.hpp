@@ -58,6 +58,11 @@ class Vessel {
   /// The same over nodes first … last. Not finite exactly when one of them is not physical
   /// (A ≤ 0, NaN, Inf in A or Q), so it doubles as the check of firstBadNode.
   double maxCharacteristicRate(int first, int last) const;
+  /// maxCharacteristicRate() in one pass with the first half of the next stepInterior (fluxes and
+  /// sources at the nodes, which depend on the state alone), which that step then skips: the
+  /// caller changes neither A nor Q in between. (No flag in setEnd: two couplers set a vessel's
+  /// two ends concurrently.)
+  double maxCharacteristicRateAndFluxes();
   /// Node at which (|u| + c)/Δx is largest.
   int fastestNode() const;
 
@@ -91,12 +96,15 @@ class Vessel {
 
   /// Whether node i's state is physical: finite, with A > 0.
   bool physicalAt(int i) const { return A[i] > 0.0 && std::isfinite(A[i]) && std::isfinite(Q[i]); }
+  /// Whether nodes first … last are all physicalAt (one pass that vectorises).
+  bool allPhysical(int first, int last) const;
   /// Index of the first node that is not physicalAt, or −1.
   int firstBadNode() const;
 
  private:
-  /// Source of the invariant W = u + sign·Γ along its characteristic, at node i.
-  double invariantSource(int i, double sign) const;
+  /// Source of the invariant W = u + sign·Γ along its characteristic, at node i, whose wave
+  /// speed c and Γ the caller has.
+  double invariantSource(int i, double sign, double c, double g) const;
   double flux(double Ai, double Qi, const Wall& w) const { return Qi * Qi / Ai + law_.fluxTerm(Ai, w, rho_); }
   double source(double Ai, double Qi, const Wall& w, double dA0, double dK) const {
     return -friction_(Ai, Qi, w.A0) + law_.taperSource(Ai, w, dA0, dK, rho_);
@@ -111,7 +119,12 @@ class Vessel {
   void stepInteriorKernel(double dt);
   using Kernel = void (Vessel::*)(double);
   Kernel kernel_ = nullptr;
-  Coefficients cN_, cH_;  ///< nodes, half nodes
+  template <bool Vein, bool Tapered, bool SqrtFriction>
+  double rateAndFluxesKernel();
+  using RateKernel = double (Vessel::*)();
+  RateKernel rateKernel_ = nullptr;
+  bool fluxesReady_ = false;  ///< G_, S_ hold the fluxes of the current state (maxCharacteristicRateAndFluxes)
+  Coefficients cN_, cH_;      ///< nodes, half nodes
 
   std::string id_, name_;
   physics::TubeLaw law_;

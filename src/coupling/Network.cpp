@@ -1,5 +1,6 @@
 #include "coupling/Network.hpp"
 
+#include "coupling/CycleRecorder.hpp"
 #include "coupling/VesselStepper.hpp"
 #include "solvers/EndSolver.hpp"
 
@@ -68,6 +69,11 @@ Network::Network(const model::Model& m) : topo_(m) {
     at_.emplace_back(n), out_.emplace_back(n), in_.emplace_back(n);
     if (el_.couplers[c]->dynamic()) dynamic_.push_back(int(c));
   }
+  endCoupler_.assign(vessels_.size(), {-1, -1});
+  for (std::size_t c = 0; c < el_.couplers.size(); ++c)
+    for (const auto& r : el_.couplers[c]->ends())
+      endCoupler_[std::size_t(r.vessel)][r.end == End::Inlet ? 0 : 1] = int(c);
+  pending_ = std::make_unique<std::atomic<int>[]>(el_.couplers.size());
   const auto lim = stableStep(m.numerics.cfl);
   initialRate_ = lim.rate;
 }
@@ -114,8 +120,8 @@ void Network::partitionLocal(int workers) {
   localPartitionedFor_ = workers;
 }
 
-void Network::advanceCoupler(int c, double t, double dt) {
-  Coupler& cp = *el_.couplers[std::size_t(c)];
+void Network::captureEnds(int c) {
+  const Coupler& cp = *el_.couplers[std::size_t(c)];
   auto& at = at_[std::size_t(c)];
   for (std::size_t i = 0; i < at.size(); ++i) {
     const auto& r = cp.ends()[i];
@@ -123,7 +129,15 @@ void Network::advanceCoupler(int c, double t, double dt) {
     const int k = v.endNode(r.end);
     at[i] = {v.A[k], v.Q[k]};
   }
-  cp.advance(t, dt, at);
+}
+
+void Network::advanceCaptured(int c, double t, double dt) {
+  el_.couplers[std::size_t(c)]->advance(t, dt, at_[std::size_t(c)]);
+}
+
+void Network::advanceCoupler(int c, double t, double dt) {
+  captureEnds(c);
+  advanceCaptured(c, t, dt);
 }
 
 void Network::solveCoupler(int c, double tNew, double dt) {
@@ -171,11 +185,8 @@ void Network::advanceVessel(int vi, double dt, int n, const double (&win)[2]) {
 int Network::advanceVesselLocal(int vi, double dtc, double cfl) {
   Vessel& v = vessels_[vi];
   const int N = v.cells();
-  // The interior's rate was taken at the end of the previous interval (its couplers change only
-  // the two end nodes since).
-  const double rate = interiorRate_[vi] > 0.0
-                          ? std::max({interiorRate_[vi], v.maxCharacteristicRate(0, 0), v.maxCharacteristicRate(N, N)})
-                          : v.maxCharacteristicRate();
+  // The Courant rate in one pass with the first sub-step's fluxes (which that step then skips).
+  const double rate = v.maxCharacteristicRateAndFluxes();
   if (!std::isfinite(rate)) throw nonPhysical(vi);
   const int n = substepCount(dtc, rate, cfl, forcedStep_);
   // The incoming invariant of each coupled end, from the state its coupler left at t.
@@ -187,10 +198,15 @@ int Network::advanceVesselLocal(int vi, double dtc, double cfl) {
       win[e] = v.Q[i] / v.A[i] - s * v.gamma(i, v.A[i]);
     }
   advanceVessel(vi, dtc, n, win);
-  // The next interval's interior rate, which is not finite exactly when a node is not physical.
-  interiorRate_[vi] = v.maxCharacteristicRate(1, N - 1);
-  badNode_[vi] = std::isfinite(interiorRate_[vi]) ? -1 : v.firstBadNode();
+  // The interior's check for checkPhysical (its couplers set the two end nodes after this).
+  badNode_[vi] = v.allPhysical(1, N - 1) ? -1 : v.firstBadNode();
   return n;
+}
+
+void Network::coupledInputReady(int c, double tNew, double dtc) {
+  // The last of a coupler's inputs (its vessels' ends, its own 0D advance) solves it, on the
+  // thread that finished that input: its result does not depend on which thread that is.
+  if (pending_[std::size_t(c)].fetch_sub(1, std::memory_order_acq_rel) == 1) solveCoupler(c, tNew, dtc);
 }
 
 Network::IntervalReport Network::advanceInterval(double dtc, double cfl) {
@@ -202,39 +218,40 @@ Network::IntervalReport Network::advanceInterval(double dtc, double cfl) {
     zeroDSubsteps_ = substepCount(dtc, initialRate_, cfl_, forcedStep_);
     substeps_.assign(vessels_.size(), 0);
     badNode_.assign(vessels_.size(), -1);
-    interiorRate_.assign(vessels_.size(), 0.0);
   }
   const int zeroDSubsteps = zeroDSubsteps_;
-  // A. 0D states over the interval from the 1D end values at t (phase B writes those ends).
   const double h0 = dtc / zeroDSubsteps;
-  tbb::parallel_for(
-      std::size_t(0), zeroDChunks_.size(),
-      [&](std::size_t w) {
-        for (int c : zeroDChunks_[w])
-          for (int s = 0; s < zeroDSubsteps; ++s) advanceCoupler(c, t_ + double(s) * h0, h0);
-      },
-      tbb::static_partitioner());
-  // B. Every vessel alone over the interval.
+  const double tNew = t_ + dtc;
+  // A. The 1D end values at t each 0D state advances from, taken before any vessel moves.
+  for (int c : dynamic_) captureEnds(c);
+  // Each coupler waits for its ends' vessels and its 0D advance (C below).
+  for (std::size_t c = 0; c < el_.couplers.size(); ++c)
+    pending_[c].store(int(el_.couplers[c]->ends().size()) + (el_.couplers[c]->dynamic() ? 1 : 0),
+                      std::memory_order_relaxed);
+  // One parallel region per interval:
+  //   A. each worker's static share of the 0D advances over the interval (from the values above);
+  //   B. every vessel alone over the interval, handed out largest first; a sample pending from
+  //      the last interval's end is recorded first (the vessel's state is still that of t);
+  //   C. each coupler's ends at t + Δt_c, solved as soon as its vessels and its 0D state are done.
   std::atomic<std::size_t> next{0};
+  CycleRecord* rec = pendingRecord_;
   tbb::parallel_for(
       0, workers,
-      [&](int) {
+      [&](int w) {
+        for (int c : zeroDChunks_[std::size_t(w)]) {
+          for (int s = 0; s < zeroDSubsteps; ++s) advanceCaptured(c, t_ + double(s) * h0, h0);
+          coupledInputReady(c, tNew, dtc);
+        }
         for (std::size_t k; (k = next.fetch_add(1, std::memory_order_relaxed)) < vesselOrder_.size();) {
           const int v = vesselOrder_[k];
+          if (rec) recorder::vessel(*rec, std::size_t(v), vessels_[std::size_t(v)]);
           substeps_[v] = advanceVesselLocal(v, dtc, cfl);
+          for (int e = 0; e < 2; ++e)
+            if (const int c = endCoupler_[std::size_t(v)][e]; c >= 0) coupledInputReady(c, tNew, dtc);
         }
       },
       tbb::static_partitioner());
-  // C. Coupled ends at t + Δt_c.
-  const double tNew = t_ + dtc;
-  next = 0;
-  tbb::parallel_for(
-      0, workers,
-      [&](int) {
-        for (std::size_t k; (k = next.fetch_add(1, std::memory_order_relaxed)) < coupledOrder_.size();)
-          solveCoupler(coupledOrder_[k], tNew, dtc);
-      },
-      tbb::static_partitioner());
+  pendingRecord_ = nullptr;
   t_ = tNew;
   IntervalReport rep{0, 1, zeroDSubsteps};
   for (std::size_t v = 0; v < vessels_.size(); ++v) {
@@ -243,6 +260,18 @@ Network::IntervalReport Network::advanceInterval(double dtc, double cfl) {
   }
   checkedByInterval_ = true;
   return rep;
+}
+
+void Network::recordVesselsAtNextInterval(CycleRecord& r) {
+  if (pendingRecord_) flushRecord();
+  pendingRecord_ = &r;
+}
+
+void Network::flushRecord() {
+  if (!pendingRecord_) return;
+  CycleRecord& r = *pendingRecord_;
+  pendingRecord_ = nullptr;
+  tbb::parallel_for(std::size_t(0), vessels_.size(), [&](std::size_t v) { recorder::vessel(r, v, vessels_[v]); });
 }
 
 Network::StepLimit Network::stableStep(double cfl) const {

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "coupling/Couplers.hpp"
+#include "coupling/CycleRecord.hpp"
 #include "model/Model.hpp"
 #include "model/Topology.hpp"
 #include "solvers/Vessel.hpp"
@@ -55,6 +57,9 @@ class Network {
   ///      it; an end coupled to a junction, bed or the heart takes, at the inner sub-steps, the
   ///      incoming invariant of that end's last coupled solve (held);
   ///   C. the couplers solve their ends at t + Δt_c, as in `step`.
+  /// All three run in one parallel region: A from the end values captured at t; each coupler's C
+  /// as soon as its vessels' B and its own A are done (each item reads and writes what it would
+  /// in three separate phases, so the result does not depend on the threads).
   /// What it costs: a coupled end sees its neighbours only every Δt_c (first order in Δt_c, where
   /// `step` couples every step). The 0D sub-steps: the global step count of the initial state,
   /// fixed for the run (RK4 of the beds and heart does not depend on the vessels' Courant limit).
@@ -67,10 +72,15 @@ class Network {
   bool localStepping() const { return local_; }
   /// Call after writing vessel states from outside (a restored checkpoint): drops what
   /// advanceInterval kept from the last interval.
-  void stateReplaced() {
-    std::fill(interiorRate_.begin(), interiorRate_.end(), 0.0);
-    checkedByInterval_ = false;
-  }
+  void stateReplaced() { checkedByInterval_ = false; }
+
+  /// Local time stepping: the vessel sites of a sample of the state now (recorder::vessel) are
+  /// recorded into r by each vessel's own task at the start of the next advanceInterval, before
+  /// it moves the vessel, instead of in a pass of their own. flushRecord records them now; the
+  /// caller flushes before reading r, and drops a pending record (dropRecord) it will not read.
+  void recordVesselsAtNextInterval(CycleRecord& r);
+  void flushRecord();
+  void dropRecord() { pendingRecord_ = nullptr; }
 
   /// Solute transport: from now on every step or interval records, per vessel, the blood volume
   /// that crossed each interior face (the scheme's own fluxes, VesselStepper's faceVolume), reset
@@ -124,6 +134,10 @@ class Network {
   void advanceVessel(int vi, double dt, int n, const double (&win)[2]);
   /// Coupler c: its 0D state from the vessels' end values, and its ends' solve.
   void advanceCoupler(int c, double t, double dt);
+  void captureEnds(int c);                           ///< the end values advanceCoupler reads, into at_[c]
+  void advanceCaptured(int c, double t, double dt);  ///< advanceCoupler from at_[c] as captured
+  /// One of coupler c's inputs is done: the last one solves it (advanceInterval).
+  void coupledInputReady(int c, double tNew, double dtc);
   void solveCoupler(int c, double tNew, double dt);
 
   // Local time stepping (advanceInterval).
@@ -131,7 +145,9 @@ class Network {
   int advanceVesselLocal(int v, double dtc, double cfl);  ///< returns n_v
   std::vector<int> substeps_;                             ///< [vessel] n_v of the last interval
   mutable std::vector<int> badNode_;                      ///< [vessel] first non-physical node or −1 (checkPhysical)
-  std::vector<double> interiorRate_;                      ///< [vessel] (|u|+c)/Δx over nodes 1 … N−1 after it
+  std::vector<std::array<int, 2>> endCoupler_;            ///< [vessel][inlet, outlet] coupler or −1
+  std::unique_ptr<std::atomic<int>[]> pending_;           ///< [coupler] inputs still running this interval
+  CycleRecord* pendingRecord_ = nullptr;                  ///< recordVesselsAtNextInterval
   int zeroDSubsteps_ = 0;
   double initialRate_ = 0;                  ///< the network's largest (|u|+c)/Δx at t = 0
   mutable bool checkedByInterval_ = false;  ///< badNode_ is current (checkPhysical consumes it)

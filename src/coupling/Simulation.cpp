@@ -53,13 +53,24 @@ RunReport Simulation::run(double duration, ProbeSink* sink, const Progress& prog
 }
 
 void Simulation::record(CycleRecord& r, double tInCycle) const {
+  recordAllButVessels(r, tInCycle);
+  // Per vessel in parallel (each writes only its own series): this runs every sample, between
+  // the steps' parallel phases, and would otherwise be serial.
+  const auto& vs = net_.vessels();
+  tbb::parallel_for(std::size_t(0), vs.size(), [&](std::size_t v) { recorder::vessel(r, v, vs[v]); });
+}
+
+void Simulation::recordInRun(CycleRecord& r, double tInCycle) {
+  if (!net_.localStepping()) return record(r, tInCycle);
+  recordAllButVessels(r, tInCycle);
+  net_.recordVesselsAtNextInterval(r);  // each vessel's task of the next interval; run flushes the last
+}
+
+void Simulation::recordAllButVessels(CycleRecord& r, double tInCycle) const {
   const auto& vs = net_.vessels();
   recorder::size(r, vs.size(), net_.beds().size(), model_.probes.size(),
                  net_.heart() ? &net_.heart()->heart() : nullptr);
   r.t.push_back(tInCycle);
-  // Per vessel in parallel (each writes only its own series): this runs every sample, between
-  // the steps' parallel phases, and would otherwise be serial.
-  tbb::parallel_for(std::size_t(0), vs.size(), [&](std::size_t v) { recorder::vessel(r, v, vs[v]); });
   for (std::size_t b = 0; b < net_.beds().size(); ++b) recorder::bed(r, b, *net_.beds()[b]);
   if (r.hasHeart) recorder::heart(r, net_.heart()->heart());
   if (r.probeSite.size() != model_.probes.size()) {
@@ -224,7 +235,7 @@ Simulation::PeriodicReport Simulation::runPeriodic(double period, int maxCycles,
         const RunReport r = run(
             period,
             [&](double t) {
-              record(cur, t - t0);
+              recordInRun(cur, t - t0);
               if (cur.samples() == 1) cur.reserve(samples);
             },
             {}, stop);
@@ -273,6 +284,12 @@ RunReport Simulation::run(double duration, const OnSample& onSample, const Progr
   const long long macro = std::llround(duration / dtc);
   const long long every = std::max(1LL, std::llround(model_.run.outputInterval / dtc));
   const double t0 = net_.time();
+  // A sample's vessel sites may be recorded by the next interval (recordInRun): flushed after
+  // the last one, dropped if the run ends early (its record is not read then).
+  struct PendingRecord {
+    Network& net;
+    ~PendingRecord() { net.dropRecord(); }
+  } pending{net_};
   if (onSample) onSample(net_.time());
   auto lastProgress = wall0;
   for (long long k = 1; k <= macro; ++k) {
@@ -321,6 +338,7 @@ RunReport Simulation::run(double duration, const OnSample& onSample, const Progr
       }
     }
   }
+  net_.flushRecord();
   rep.endTime = net_.time();
   rep.volumeEnd = net_.volume();
   rep.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

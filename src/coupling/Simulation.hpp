@@ -155,6 +155,11 @@ class Simulation {
   }
 
  private:
+  /// record, from inside run: with local time stepping the vessel sites are left to the next
+  /// interval's vessel tasks (Network::recordVesselsAtNextInterval), run flushes the last.
+  void recordInRun(CycleRecord& into, double tInCycle);
+  void recordAllButVessels(CycleRecord& into, double tInCycle) const;
+
   const model::Model& model_;
   Network net_;
   CirculationTransport* transport_ = nullptr;

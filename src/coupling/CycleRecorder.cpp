@@ -11,13 +11,29 @@ void size(CycleRecord& r, std::size_t nv, std::size_t nb, std::size_t np, const 
   if (h) r.pulmonaryP.resize(h->compartments());
 }
 
-void vessel(CycleRecord& r, std::size_t v, const solvers::Vessel& ve) {
+void vesselSample(const solvers::Vessel& ve, double* out) {
   const int nodes[3] = {0, ve.cells() / 2, ve.cells()};
   for (int s = 0; s < 3; ++s) {
     const auto x = s == 1 ? ve.sampleAt(0.5 * ve.length())
                           : solvers::Vessel::Sample{ve.A[nodes[s]], ve.Q[nodes[s]], ve.pressure(nodes[s])};
-    r.P[v][s].push_back(x.P), r.Q[v][s].push_back(x.Q), r.A[v][s].push_back(x.A);
+    out[3 * s] = x.P, out[3 * s + 1] = x.Q, out[3 * s + 2] = x.A;
   }
+}
+
+void appendVessel(CycleRecord& r, std::size_t v, const double* rows, std::size_t n, std::size_t stride) {
+  for (int s = 0; s < 3; ++s) {
+    auto &P = r.P[v][s], &Q = r.Q[v][s], &A = r.A[v][s];
+    for (std::size_t k = 0; k < n; ++k) {
+      const double* x = rows + k * stride + 3 * s;
+      P.push_back(x[0]), Q.push_back(x[1]), A.push_back(x[2]);
+    }
+  }
+}
+
+void vessel(CycleRecord& r, std::size_t v, const solvers::Vessel& ve) {
+  double x[kVesselValues];
+  vesselSample(ve, x);
+  appendVessel(r, v, x, 1, kVesselValues);
 }
 
 void probe(CycleRecord& r, std::size_t p, const solvers::Vessel& ve, double x) {

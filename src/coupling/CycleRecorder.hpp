@@ -16,6 +16,12 @@ namespace hemoloop::coupling::recorder {
 void size(CycleRecord& r, std::size_t vessels, std::size_t beds, std::size_t probes, const solvers::Heart* heart);
 /// Vessel v's inlet, midpoint (interpolated when the cell count is odd) and outlet.
 void vessel(CycleRecord& r, std::size_t v, const solvers::Vessel& ve);
+/// The same in two halves, for a marcher that keeps samples of many vessels side by side and
+/// appends them in blocks: the kVesselValues values of one sample (P, Q, A at the inlet, the
+/// midpoint, the outlet), and n such samples, `stride` values apart, appended to vessel v's series.
+inline constexpr std::size_t kVesselValues = 9;
+void vesselSample(const solvers::Vessel& ve, double* out);
+void appendVessel(CycleRecord& r, std::size_t v, const double* rows, std::size_t n, std::size_t stride);
 /// Probe p at x [m] along its vessel.
 void probe(CycleRecord& r, std::size_t p, const solvers::Vessel& ve, double x);
 /// The site (0 inlet, 1 midpoint, 2 outlet) whose recorded sample a probe at x [m] reproduces

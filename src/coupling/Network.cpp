@@ -234,7 +234,7 @@ Network::IntervalReport Network::advanceInterval(double dtc, double cfl) {
   //      the last interval's end is recorded first (the vessel's state is still that of t);
   //   C. each coupler's ends at t + Δt_c, solved as soon as its vessels and its 0D state are done.
   std::atomic<std::size_t> next{0};
-  CycleRecord* rec = pendingRecord_;
+  double* row = rowPending_ ? stagedRow(stagedRows_) : nullptr;
   tbb::parallel_for(
       0, workers,
       [&](int w) {
@@ -244,14 +244,14 @@ Network::IntervalReport Network::advanceInterval(double dtc, double cfl) {
         }
         for (std::size_t k; (k = next.fetch_add(1, std::memory_order_relaxed)) < vesselOrder_.size();) {
           const int v = vesselOrder_[k];
-          if (rec) recorder::vessel(*rec, std::size_t(v), vessels_[std::size_t(v)]);
+          if (row) recorder::vesselSample(vessels_[std::size_t(v)], row + std::size_t(v) * recorder::kVesselValues);
           substeps_[v] = advanceVesselLocal(v, dtc, cfl);
           for (int e = 0; e < 2; ++e)
             if (const int c = endCoupler_[std::size_t(v)][e]; c >= 0) coupledInputReady(c, tNew, dtc);
         }
       },
       tbb::static_partitioner());
-  pendingRecord_ = nullptr;
+  if (rowPending_) ++stagedRows_, rowPending_ = false;
   t_ = tNew;
   IntervalReport rep{0, 1, zeroDSubsteps};
   for (std::size_t v = 0; v < vessels_.size(); ++v) {
@@ -262,16 +262,40 @@ Network::IntervalReport Network::advanceInterval(double dtc, double cfl) {
   return rep;
 }
 
+double* Network::stagedRow(int k) {
+  const std::size_t width = vessels_.size() * recorder::kVesselValues;
+  if (stage_.size() < std::size_t(kStagedRows) * width) stage_.resize(std::size_t(kStagedRows) * width);
+  return stage_.data() + std::size_t(k) * width;
+}
+
 void Network::recordVesselsAtNextInterval(CycleRecord& r) {
-  if (pendingRecord_) flushRecord();
+  if (rowPending_ || stagedRows_ == kStagedRows || (pendingRecord_ && pendingRecord_ != &r)) flushRecord();
   pendingRecord_ = &r;
+  rowPending_ = true;
 }
 
 void Network::flushRecord() {
   if (!pendingRecord_) return;
-  CycleRecord& r = *pendingRecord_;
+  if (rowPending_) {
+    double* row = stagedRow(stagedRows_);
+    for (std::size_t v = 0; v < vessels_.size(); ++v)
+      recorder::vesselSample(vessels_[v], row + v * recorder::kVesselValues);
+    ++stagedRows_, rowPending_ = false;
+  }
+  // Each vessel's block of rows into its series (a sample's rows side by side in the stage: the
+  // vessel tasks write theirs next to each other, not into 9 series each).
+  const std::size_t width = vessels_.size() * recorder::kVesselValues;
+  for (std::size_t v = 0; v < vessels_.size(); ++v)
+    recorder::appendVessel(*pendingRecord_, v, stage_.data() + v * recorder::kVesselValues, std::size_t(stagedRows_),
+                           width);
+  stagedRows_ = 0;
   pendingRecord_ = nullptr;
-  tbb::parallel_for(std::size_t(0), vessels_.size(), [&](std::size_t v) { recorder::vessel(r, v, vessels_[v]); });
+}
+
+void Network::dropRecord() {
+  pendingRecord_ = nullptr;
+  stagedRows_ = 0;
+  rowPending_ = false;
 }
 
 Network::StepLimit Network::stableStep(double cfl) const {

@@ -75,12 +75,14 @@ class Network {
   void stateReplaced() { checkedByInterval_ = false; }
 
   /// Local time stepping: the vessel sites of a sample of the state now (recorder::vessel) are
-  /// recorded into r by each vessel's own task at the start of the next advanceInterval, before
-  /// it moves the vessel, instead of in a pass of their own. flushRecord records them now; the
-  /// caller flushes before reading r, and drops a pending record (dropRecord) it will not read.
+  /// taken by each vessel's own task at the start of the next advanceInterval, before it moves
+  /// the vessel, instead of in a pass of their own, into a stage of up to kStagedRows samples
+  /// side by side that is appended to r's series block by block. flushRecord appends all
+  /// (taking a sample still pending now); the caller flushes before reading r, and drops
+  /// (dropRecord) what it will not read.
   void recordVesselsAtNextInterval(CycleRecord& r);
   void flushRecord();
-  void dropRecord() { pendingRecord_ = nullptr; }
+  void dropRecord();
 
   /// Solute transport: from now on every step or interval records, per vessel, the blood volume
   /// that crossed each interior face (the scheme's own fluxes, VesselStepper's faceVolume), reset
@@ -147,7 +149,13 @@ class Network {
   mutable std::vector<int> badNode_;                      ///< [vessel] first non-physical node or −1 (checkPhysical)
   std::vector<std::array<int, 2>> endCoupler_;            ///< [vessel][inlet, outlet] coupler or −1
   std::unique_ptr<std::atomic<int>[]> pending_;           ///< [coupler] inputs still running this interval
-  CycleRecord* pendingRecord_ = nullptr;                  ///< recordVesselsAtNextInterval
+  // recordVesselsAtNextInterval: [row][vessel][recorder::kVesselValues], rows staged for pendingRecord_.
+  static constexpr int kStagedRows = 64;
+  double* stagedRow(int k);
+  std::vector<double> stage_;
+  int stagedRows_ = 0;
+  bool rowPending_ = false;  ///< the next interval's vessel tasks take row stagedRows_
+  CycleRecord* pendingRecord_ = nullptr;
   int zeroDSubsteps_ = 0;
   double initialRate_ = 0;                  ///< the network's largest (|u|+c)/Δx at t = 0
   mutable bool checkedByInterval_ = false;  ///< badNode_ is current (checkPhysical consumes it)

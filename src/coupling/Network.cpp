@@ -98,16 +98,15 @@ void Network::partition(int workers) {
 
 void Network::partitionLocal(int workers) {
   // As `partition`, with a vessel's cost its nodes times its own sub-steps per interval (at the
-  // initial state; the ratios barely change over a cycle). Vessels and coupled solves are handed
-  // out dynamically, largest first (list scheduling: each free worker takes the next); their
-  // measured times vary over a cycle by more than a static partition's ~5 % imbalance. 0D
-  // advances are few and fixed: a static partition.
-  CostedItems vs, zd, cs;
+  // initial state; the ratios barely change over a cycle). Vessels are handed out dynamically,
+  // largest first (list scheduling: each free worker takes the next); their measured times vary
+  // over a cycle by more than a static partition's ~5 % imbalance. The coupled solves follow
+  // their vessels (advanceInterval). 0D advances are few and fixed: a static partition.
+  CostedItems vs, zd;
   for (std::size_t v = 0; v < vessels_.size(); ++v)
     vs.push_back(
         {double(vessels_[v].nodes()) * interiorCostPerNode(int(v)) * vessels_[v].maxCharacteristicRate(), int(v)});
   for (int c : dynamic_) zd.push_back({el_.couplers[std::size_t(c)] == el_.heart ? 15.0 : 1.0, c});
-  for (std::size_t c = 0; c < el_.couplers.size(); ++c) cs.push_back({solveCost(int(c)), int(c)});
   auto order = [](CostedItems items) {
     largestFirst(items);
     std::vector<int> o;
@@ -115,7 +114,6 @@ void Network::partitionLocal(int workers) {
     return o;
   };
   vesselOrder_ = order(std::move(vs));
-  coupledOrder_ = order(std::move(cs));
   zeroDChunks_ = lptChunks(std::move(zd), workers);
   localPartitionedFor_ = workers;
 }

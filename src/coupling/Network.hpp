@@ -162,8 +162,8 @@ class Network {
   bool local_ = false;
   double cfl_ = 0.9;
   std::optional<double> forcedStep_;
-  mutable std::vector<double> rates_;            ///< scratch of stableStep
-  std::vector<int> vesselOrder_, coupledOrder_;  ///< by estimated cost, largest first
+  mutable std::vector<double> rates_;  ///< scratch of stableStep
+  std::vector<int> vesselOrder_;       ///< by estimated cost, largest first
   std::vector<std::vector<int>> zeroDChunks_;
   int localPartitionedFor_ = 0;
 

@@ -280,6 +280,15 @@ int scalingCommand(const ScalingOptions& opt) {
   }
   std::optional<RunFolder> folder;
   if (!openFolder(opt, {{"model_file", fs::absolute(file).string()}}, folder)) return 4;
+  // A measurement that cannot go on: the error printed, the folder's status "failed", the exit code.
+  const auto failed = [&](const char* what, int code) {
+    std::cerr << "error: " << what << "\n";
+    try {
+      folder->setStatus("failed", {{"command", "scaling"}, {"error", what}});
+    } catch (const io::OutputError&) {  // the error above is the one to report
+    }
+    return code;
+  };
   json out = {{"model", m.name},         {"model_file", fs::absolute(file).string()},
               {"split", opt.split},      {"iterations_per_measurement", opt.iterations},
               {"cores_measured", cores}, {"p_max", pMax}};
@@ -300,12 +309,7 @@ int scalingCommand(const ScalingOptions& opt) {
                                    measured.back().makespan, measured.back().cLoss);
       }
     } catch (const coupling::SimulationError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      try {
-        folder->setStatus("failed", {{"command", "scaling"}, {"error", e.what()}});
-      } catch (const io::OutputError&) {  // the error above is the one to report
-      }
-      return 3;
+      return failed(e.what(), 3);
     }
     if (stop.load()) {
       status = "interrupted";
@@ -353,19 +357,9 @@ int scalingCommand(const ScalingOptions& opt) {
     } catch (const coupling::Interrupted&) {
       status = "interrupted";
     } catch (const coupling::SimulationError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      try {
-        folder->setStatus("failed", {{"command", "scaling"}, {"error", e.what()}});
-      } catch (const io::OutputError&) {  // the error above is the one to report
-      }
-      return 3;
+      return failed(e.what(), 3);
     } catch (const std::invalid_argument& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      try {
-        folder->setStatus("failed", {{"command", "scaling"}, {"error", e.what()}});
-      } catch (const io::OutputError&) {
-      }
-      return 1;
+      return failed(e.what(), 1);
     } catch (const io::OutputError& e) {
       std::cerr << "error: " << e.what() << "\n";
       return 4;

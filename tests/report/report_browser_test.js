@@ -74,6 +74,16 @@ const scalingFixture = {
   },
 };
 
+/// A figure's screenshot (the table of contents moved out of its way), then the page's own checks:
+/// no console errors, no network requests; the page closed.
+async function shootFigureAndClose(r, figure, png, label) {
+  await r.page.addStyleTag({ content: 'nav.toc { position: static !important; }' });
+  await r.page.locator(figure).screenshot({ path: path.join(out, png) });
+  check(r.errors.length === 0, label + ': no console errors', r.errors.join('\n'));
+  check(r.network.length === 0, label + ': no network requests', r.network.join(', '));
+  await r.page.close();
+}
+
 async function openReport(context, file, name) {
   const page = await context.newPage();
   const network = [];
@@ -272,11 +282,7 @@ async function main() {
     await s.page.click('#solutemap-play');
     const st2 = await s.page.textContent('#solutemap-time');
     check(st2 !== st1, 'indicator: play moves the solute map on', st1 + ' -> ' + st2);
-    await s.page.addStyleTag({ content: 'nav.toc { position: static !important; }' });
-    await s.page.locator('#fig-solutes').screenshot({ path: path.join(out, 'solutes.png') });
-    check(s.errors.length === 0, 'indicator: no console errors', s.errors.join('\n'));
-    check(s.network.length === 0, 'indicator: no network requests', s.network.join(', '));
-    await s.page.close();
+    await shootFigureAndClose(s, '#fig-solutes', 'solutes.png', 'indicator');
 
     // -- glucose and insulin: the four panels from metabolism.csv
     const g = await openReport(context, path.join(met, 'report.html'), 'metabolism');
@@ -288,11 +294,7 @@ async function main() {
           gt.map((t) => t.name + ' (' + t.n + ', max ' + t.max + ')').join('; '));
     const ins = gt.filter((t) => /^(glucose|insulin), (arterial|portal vein)$/.test(t.name)).map((t) => t.max);
     check(ins.length === 4, 'metabolism: arterial and portal glucose and insulin', ins.join(', '));
-    await g.page.addStyleTag({ content: 'nav.toc { position: static !important; }' });
-    await g.page.locator('#fig-metabolism').screenshot({ path: path.join(out, 'metabolism.png') });
-    check(g.errors.length === 0, 'metabolism: no console errors', g.errors.join('\n'));
-    check(g.network.length === 0, 'metabolism: no network requests', g.network.join(', '));
-    await g.page.close();
+    await shootFigureAndClose(g, '#fig-metabolism', 'metabolism.png', 'metabolism');
 
     // -- CCA: no heart, no layout, none of the whole-body figures' vessels
     const c = await openReport(context, path.join(cca, 'report.html'), 'cca');
